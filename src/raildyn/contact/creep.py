@@ -92,7 +92,8 @@ def _johnson_vermeulen_nb(xi, eta, spin, normal_force, a, b, shear_modulus, nu, 
     ex = 0.0 if independent_wheel else c11 * xi
     x, t = _saturate_jv(ex, c22 * eta, normal_force, a, b, shear_modulus, mu)
     ab = a * b
-    m = shear_modulus * ab ** 1.5 * (c23 * eta - math.sqrt(ab) * c33 * spin)
+    sab = math.sqrt(ab)
+    m = shear_modulus * ab * sab * (c23 * eta - sab * c33 * spin)
     return x, t, m
 
 
@@ -110,7 +111,7 @@ def _shen_hedrick_elkins_nb(xi, eta, spin, normal_force, a, b, shear_modulus, nu
     sab = math.sqrt(ab)
     ex = 0.0 if independent_wheel else c11 * xi
     x, t = _saturate_jv(ex, c22 * eta + sab * c23 * spin, normal_force, a, b, shear_modulus, mu)
-    m = shear_modulus * ab ** 1.5 * (c23 * eta - sab * c33 * spin)
+    m = shear_modulus * ab * sab * (c23 * eta - sab * c33 * spin)
     return x, t, m
 
 
@@ -199,7 +200,8 @@ def _polach_nb(xi, eta, spin, normal_force, a, b, shear_modulus, nu, mu,
         km = abs(eps_m) * (d ** 3 / 3.0 - d * d / 2.0 + 1.0 / 6.0) - math.sqrt((1.0 - d * d) ** 3) / 3.0
         t += 9.0 / 16.0 * a * qmu * km * kfac * spin / sc
     ab = a * b
-    m = g * ab ** 1.5 * (c23 * eta - math.sqrt(ab) * c33 * spin)
+    sab = math.sqrt(ab)
+    m = g * ab * sab * (c23 * eta - sab * c33 * spin)
     return x, t, m
 
 

@@ -32,13 +32,13 @@ def plot_track(track, fig=None, path: str | Path | None = None, points_per_metre
     """
     from matplotlib.figure import Figure
 
-    from ..track.alignment import (Alignment, angles_by_distance, build_alignment,
-                                   cross_level, plan_position)
+    from ..track.alignment import (Alignment, build_alignment, cross_level,
+                                   jit_angles_by_distance, plan_position)
 
     al = track if isinstance(track, Alignment) else build_alignment(track)
     n = max(int(al.length * points_per_metre), 2) + 1
     s = np.unique(np.concatenate([np.linspace(0.0, al.length, n), al.s_start]))
-    rows = angles_by_distance(s, *al.kernel_arrays())
+    rows = jit_angles_by_distance()(s, *al.kernel_arrays())
     x, y = plan_position(al, s)
     c = cross_level(al, s)
 

@@ -32,6 +32,12 @@ from .system import NonlinearSystem
 __all__ = ["Events", "integrate", "METHODS", "nadal_limit"]
 
 METHODS = ("cvode", "lsoda")
+BACKENDS = ("auto", "direct", "sksundae")
+JACOBIAN_REUSE = 200
+"""Steps between two Jacobian evaluations of the direct CVODE backend when nothing forces one
+sooner (CVODE's ``msbj``, 51 by default): a Newton iteration that converges badly makes CVODE
+evaluate it at once, so a longer reuse costs nothing in accuracy; on the demo run it halves
+the Jacobian evaluations (67 → 30 in the first 6 s) with the same number of Newton iterations."""
 JACOBIANS = ("coloured", "difference-quotient")
 """CVODE's Jacobian: ``coloured`` (:meth:`NonlinearSystem.jac`, one compiled call) or
 CVODE's own banded ``difference-quotient`` (one right-hand-side call per band group)."""
@@ -124,7 +130,8 @@ def _check_events(system, x, diag_w, diag_r, ev, state, dt):
 def integrate(system: NonlinearSystem, x0, t_end: float, *, method: str = "cvode",
               output_rate: float = 100.0, events=None, rtol: float = 1e-6,
               atol: float | None = None, progress: bool = False, max_step: float = 0.0,
-              jacobian: str = "coloured", max_order: int | None = None):
+              jacobian: str = "coloured", max_order: int | None = None,
+              backend: str = "auto"):
     """Integrate ``system`` from state ``x0`` at t = 0 to ``t_end``.
 
     ``max_order``: highest BDF order of CVODE (1–5). Default (None): 2 for ``rtol`` ≥ 1e-8,
@@ -136,6 +143,13 @@ def integrate(system: NonlinearSystem, x0, t_end: float, *, method: str = "cvode
     needs about 15 % fewer right-hand-side calls at order 2. At tight tolerances accuracy
     limits the steps and the higher orders are much cheaper.
 
+    ``backend`` (CVODE only): ``"direct"`` drives SUNDIALS through
+    :mod:`raildyn.simulation.cvode_direct` (compiled callbacks, no Python between output
+    times; Jacobian kept for up to :data:`JACOBIAN_REUSE` steps), ``"sksundae"`` through
+    scikit-sundae's Python callbacks (also the only one for ``jacobian="difference-quotient"``
+    and for systems other than :class:`NonlinearSystem`), ``"auto"`` (default) the direct one
+    where it is available. Both run the same CVODE with the same kernel.
+
     ``progress``: draw a progress bar with the simulated distance on stderr
     (:class:`raildyn.progress.Progress`; the CLI enables it only on a terminal).
 
@@ -143,7 +157,8 @@ def integrate(system: NonlinearSystem, x0, t_end: float, *, method: str = "cvode
     -------
     dict with ``t`` (n_out,), ``x`` (n_out, n_states), ``wheel`` (n_out, N, 2, k),
     ``rodal`` (n_out, N, k), ``xdot`` (n_out, n_states), ``status`` ("completed" or a reason),
-    ``message``, ``wall_s``, ``n_rhs`` (right-hand-side calls, when known).
+    ``message``, ``wall_s``, ``backend`` ("cvode-direct", "cvode" or "lsoda") and
+    ``solver_stats`` (CVODE's counters with the direct backend, else empty).
     """
     if method not in METHODS:
         raise InputError("method", f"got {method!r}; expected one of {', '.join(METHODS)}")
@@ -155,7 +170,13 @@ def integrate(system: NonlinearSystem, x0, t_end: float, *, method: str = "cvode
     if jacobian not in JACOBIANS:
         raise InputError("jacobian", f"got {jacobian!r}; expected one of "
                          f"{', '.join(JACOBIANS)}")
+    if backend not in BACKENDS:
+        raise InputError("backend", f"got {backend!r}; expected one of {', '.join(BACKENDS)}")
     ev = Events.from_any(events)
+    if isinstance(system, NonlinearSystem):
+        # the kernel keeps warm starts (normal forces, creep slopes) between calls: start
+        # every run from the same memory so that a run is reproducible
+        system._work[:] = 0.0
     dt = 1.0 / output_rate
     n_out = int(math.floor(t_end * output_rate + 1e-9)) + 1
     times = np.arange(n_out) * dt
@@ -179,26 +200,47 @@ def integrate(system: NonlinearSystem, x0, t_end: float, *, method: str = "cvode
 
     dw, dr = record(0, np.asarray(x0, float))
     k_done = 1
+    stats = {}
     if method == "cvode":
-        from sksundae.cvode import CVODE
-        hb = system.half_band
-        jacfn = system.jac if jacobian == "coloured" else None
-        solver = CVODE(system.rhs, method="BDF", rtol=rtol, atol=atol, linsolver="band",
-                       lband=hb, uband=hb, max_num_steps=20000, max_step=max_step,
-                       max_order=int(max_order), jacfn=jacfn)
-        solver.init_step(0.0, np.asarray(x0, float))
-        for k in range(1, n_out):
-            res = solver.step(times[k])
-            if not res.success:
-                status, message = "solver_failure", str(res.message)
-                break
-            dw, dr = record(k, np.asarray(res.y, float).ravel())
-            k_done = k + 1
-            stop = _check_events(system, X[k], dw, dr, ev, state, dt)
-            if stop:
-                status, message = stop
-                break
-            bar(system.speed * times[k], total)
+        direct = _use_direct(system, backend, jacobian)
+        if direct:
+            from .cvode_direct import DirectCVODE
+            solver = DirectCVODE(system, np.asarray(x0, float), rtol=rtol, atol=atol,
+                                 max_order=int(max_order), max_step=max_step,
+                                 max_num_steps=20000, jacobian_reuse=JACOBIAN_REUSE)
+
+            def advance(tk):
+                flag, y = solver.advance(tk)
+                return flag >= 0, solver.flag_name(flag), y
+        else:
+            from sksundae.cvode import CVODE
+            hb = system.half_band
+            jacfn = system.jac if jacobian == "coloured" else None
+            solver = CVODE(system.rhs, method="BDF", rtol=rtol, atol=atol, linsolver="band",
+                           lband=hb, uband=hb, max_num_steps=20000, max_step=max_step,
+                           max_order=int(max_order), jacfn=jacfn)
+            solver.init_step(0.0, np.asarray(x0, float))
+
+            def advance(tk):
+                res = solver.step(tk)
+                return res.success, str(res.message), res.y
+        try:
+            for k in range(1, n_out):
+                ok, msg, y = advance(times[k])
+                if not ok:
+                    status, message = "solver_failure", msg
+                    break
+                dw, dr = record(k, np.asarray(y, float).ravel())
+                k_done = k + 1
+                stop = _check_events(system, X[k], dw, dr, ev, state, dt)
+                if stop:
+                    status, message = stop
+                    break
+                bar(system.speed * times[k], total)
+        finally:
+            if direct:
+                stats = solver.stats()
+                solver.close()
     else:
         from scipy.integrate import solve_ivp
         x = np.asarray(x0, float)
@@ -221,7 +263,24 @@ def integrate(system: NonlinearSystem, x0, t_end: float, *, method: str = "cvode
     wall = _time.perf_counter() - t0
     s = slice(0, k_done)
     return dict(t=times[s], x=X[s], xdot=XD[s], wheel=W[s], rodal=R[s], status=status,
-                message=message, wall_s=wall)
+                message=message, wall_s=wall, solver_stats=stats,
+                backend=("cvode-direct" if stats else method))
+
+
+def _use_direct(system, backend, jacobian):
+    """Whether the run uses :mod:`raildyn.simulation.cvode_direct` (``backend="direct"``
+    raises with the reason when it cannot)."""
+    if backend == "sksundae":
+        return False
+    from .cvode_direct import available
+    ok, why = available()
+    if not isinstance(system, NonlinearSystem):
+        ok, why = False, f"it runs the train kernel only, not a {type(system).__name__}"
+    elif jacobian != "coloured":
+        ok, why = False, "it uses the coloured Jacobian only"
+    if backend == "direct" and not ok:
+        raise InputError("backend", f"the direct CVODE backend is not available: {why}")
+    return ok
 
 
 def _default_atol(system):

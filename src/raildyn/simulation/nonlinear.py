@@ -77,9 +77,8 @@ from ..model.laws import damper_curve_velocity
 from ..contact.creepage import contact_creepages_nb
 from ..contact.geometry import evaluate_ppoly_uniform_into
 from ..contact.hertz import hertz_contact_nb
-from ..track.alignment import jit_angles_by_distance
+from ..track.alignment import angles_by_distance_into
 
-_angles_by_distance = jit_angles_by_distance()
 _ppoly_into = numba.njit(cache=True)(evaluate_ppoly_uniform_into)
 
 __all__ = ["rhs_core", "nishimura_air_spring", "band_cholesky", "band_solve", "DIAG_WHEEL",
@@ -237,12 +236,14 @@ def _forces(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, track
     rates (``work[3, :ns]``) at (t, x); the arguments are those of :func:`rhs_core`.
 
     Also stores per rodal the u-dependent mass m Γw′² + I_x Γθ′² (``work[16 + nd, j]``), its
-    u-derivative (``work[17 + nd, j]``) and the normal forces found (``work[19 + nd, 2j:2j+2]``).
-    ``warm = 1`` starts the normal-force Newton from ``work[18 + nd, 2j:2j+2]`` instead of the
-    creep-free solution (the Jacobian's perturbed calls start from the unperturbed forces:
-    same root, fewer iterations); ``warm = 2`` starts it from the previous call's normal
-    forces ``work[19 + nd, 2j:2j+2]`` when both are positive (consecutive integrator calls are
-    close: same root to the Newton tolerance, fewer iterations). ``static`` and ``want_diag``
+    u-derivative (``work[17 + nd, j]``), the normal forces found (``work[19 + nd, 2j:2j+2]``)
+    and the slopes dT/dN of the creep law at them (``work[20 + nd, 2j:2j+2]``).
+    ``warm = 1`` starts the normal-force Newton from ``work[18 + nd, 2j:2j+2]`` with the
+    slopes ``work[21 + nd, 2j:2j+2]`` instead of the creep-free solution (the Jacobian's
+    perturbed calls start from the unperturbed forces: same root, fewer iterations);
+    ``warm = 2`` starts it from the previous call's normal forces and slopes when both forces
+    are positive (consecutive integrator calls are close: same root to the Newton tolerance,
+    fewer iterations). ``static`` and ``want_diag``
     as in :func:`rhs_core`.
     Returns the number of wheels with a negative normal force (lift-off).
     """
@@ -290,16 +291,18 @@ def _forces(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, track
     sj_all = work[15 + nd, :n]
     for j in range(n):
         sj_all[j] = s0[j] + V * t
-    rows = _angles_by_distance(sj_all, track_arrays[0], track_arrays[1], track_arrays[2],
-                               track_arrays[3], track_arrays[4], track_arrays[5],
-                               track_arrays[6][0])
+    angles_by_distance_into(sj_all, track_arrays[0], track_arrays[1], track_arrays[2],
+                            track_arrays[3], track_arrays[4], track_arrays[5],
+                            track_arrays[6][0], ang)
     for j in range(n):
-        ang[0, j] = rows[2, j]
-        ang[1, j] = V * rows[0, j]
-        ang[2, j] = V * V * rows[1, j]
-        ang[3, j] = rows[3, j]
-        ang[4, j] = V * rows[4, j]
-        ang[5, j] = V * V * rows[5, j]
+        # rows (κ, κ', αz, αx, αx', αx'') by distance -> (αz, α̇z, α̈z, αx, α̇x, α̈x) in time
+        kap = ang[0, j]
+        kap1 = ang[1, j]
+        ang[0, j] = ang[2, j]
+        ang[1, j] = V * kap
+        ang[2, j] = V * V * kap1
+        ang[4, j] *= V
+        ang[5, j] *= V * V
     # per-coupling specific forces of the frames (along frame y and z), a_nc
     iy0 = 0
     iz0 = n
@@ -500,8 +503,12 @@ def _forces(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, track
         #   Σ N_i cos γs_i + T_i sin γs_i = Rw,  Σ N_i m_i + T_i l_i = Rt,
         # m_i = y_c cos γs − r sin γs, l_i = y_c sin γs + r cos γs, with T_i = T_i(N_i) from the
         # creep law (saturation μN, Hertz a, b ∝ N^(1/3)): Newton's method on (N_L, N_R) with
-        # dT/dN by a forward difference then secants, to a relative 1e-12 (a fixed-point iteration does not
-        # converge in flange contact, where T sin γ is as large as N cos γ)
+        # dT/dN by a forward difference (or the warm start's) then secants, until the Newton
+        # correction is below 1e-14 of the load: a few hundred times the rounding of the
+        # residual, and far below the normal-force changes of the Jacobian's difference steps
+        # (1.5e-8 of a state), which the forces must resolve because no re-evaluation follows
+        # the last correction (a fixed-point iteration does not converge in flange contact,
+        # where T sin γ is as large as N cos γ)
         a11 = wk[3]
         a12 = wk[15]
         a21 = wk[5] * wk[3] - wk[1] * wk[4]
@@ -509,18 +516,31 @@ def _forces(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, track
         l1 = wk[5] * wk[4] + wk[1] * wk[3]
         l2 = wk[17] * wk[16] + wk[13] * wk[15]
         det = a11 * a22 - a12 * a21
+        # Newton's method on (N_L, N_R) with the slopes dT/dN of each wheel; a warm start
+        # (consecutive integrator calls, or the Jacobian's perturbed calls) also reuses the
+        # slopes of the call it starts from, so that no extra creep-law evaluation is needed
+        # when the start is already converged. The forces returned are those evaluated at the
+        # final iterate (no re-evaluation after the last, negligible, correction).
+        have_slope = False
+        dTL = 0.0
+        dTR = 0.0
         if warm == 1:
             NL = work[18 + nd, 2 * j]
             NR = work[18 + nd, 2 * j + 1]
+            dTL = work[21 + nd, 2 * j]
+            dTR = work[21 + nd, 2 * j + 1]
+            have_slope = True
         elif warm == 2 and work[19 + nd, 2 * j] > 0.0 and work[19 + nd, 2 * j + 1] > 0.0:
             NL = work[19 + nd, 2 * j]
             NR = work[19 + nd, 2 * j + 1]
+            dTL = work[20 + nd, 2 * j]
+            dTR = work[20 + nd, 2 * j + 1]
+            have_slope = True
         else:
             NL = (Rw * a22 - a12 * Rt) / det
             NR = (a11 * Rt - a21 * Rw) / det
         scale = abs(Rw) + 1.0
-        dTL = 0.0
-        dTR = 0.0
+        hL = 1e-7 * scale
         NLo = 0.0
         NRo = 0.0
         TLo = 0.0
@@ -533,14 +553,17 @@ def _forces(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, track
             f1 = a11 * NL + a12 * NR + wk[4] * TL + wk[16] * TR - Rw
             f2 = a21 * NL + a22 * NR + l1 * TL + l2 * TR - Rt
             if mode == 1 or law == 0:
-                NL -= (f1 * a22 - a12 * f2) / det       # T does not depend on N: exact
+                # T does not depend on N: one exact step, then the forces (and, with the
+                # Hertz contact, the semi-axes) at the solution
+                if it == 1:
+                    break
+                NL -= (f1 * a22 - a12 * f2) / det
                 NR -= (a11 * f2 - a21 * f1) / det
-                break
-            # dT/dN: a forward difference at the first iterate, then the secant through the
-            # last two iterates when they are far enough apart to be accurate (else the last
-            # slope: the correction is then already tiny)
-            hL = 1e-7 * scale
-            if it == 0:
+                continue
+            # dT/dN: the warm start's slope, or a forward difference; then the secant through
+            # the last two iterates when they are far enough apart to be accurate (else the
+            # last slope: the correction is then already tiny)
+            if not have_slope:
                 dTL = 0.0
                 if NL + hL > 0.0:
                     dTL = (_wheel_creep(NL + hL, wk, 0, mode, law, fp, Estar, Gm, nu, mu,
@@ -549,7 +572,8 @@ def _forces(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, track
                 if NR + hL > 0.0:
                     dTR = (_wheel_creep(NR + hL, wk, 12, mode, law, fp, Estar, Gm, nu, mu,
                                         corr, solid)[1] - TR) / hL
-            else:
+                have_slope = True
+            elif it > 0:
                 if abs(NL - NLo) > hL:
                     dTL = (TL - TLo) / (NL - NLo)
                 if abs(NR - NRo) > hL:
@@ -561,17 +585,15 @@ def _forces(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, track
             dj = j11 * j22 - j12 * j21
             dNL = (f1 * j22 - j12 * f2) / dj
             dNR = (j11 * f2 - j21 * f1) / dj
+            if abs(dNL) + abs(dNR) < 1e-14 * scale:
+                break
             NLo, NRo, TLo, TRo = NL, NR, TL, TR
             NL -= dNL
             NR -= dNR
-            if abs(dNL) + abs(dNR) < 1e-12 * scale:
-                break
-        XL, TL, ML, haL, hbL = _wheel_creep(NL, wk, 0, mode, law, fp, Estar, Gm, nu, mu,
-                                            corr, solid)
-        XR, TR, MR, haR, hbR = _wheel_creep(NR, wk, 12, mode, law, fp, Estar, Gm, nu, mu,
-                                            corr, solid)
         work[19 + nd, 2 * j] = NL
         work[19 + nd, 2 * j + 1] = NR
+        work[20 + nd, 2 * j] = dTL
+        work[20 + nd, 2 * j + 1] = dTR
         # generalised forces of the creep forces (virtual work along the slip velocities)
         qu = 0.0
         qpsi = 0.0
@@ -739,13 +761,26 @@ def _accelerations(work, mband0, bw, perm, n, nd, iu0):
 # ---------------------------------------------------------------------------------------------
 # Jacobian of the right-hand side
 
+@numba.njit(cache=True, inline="always")
+def _jset(J, r, c, value, band_offset):
+    """Store entry (r, c) of a Jacobian kept full (``band_offset`` < 0) or in SUNDIALS' band
+    storage (see :func:`jac_core`)."""
+    if band_offset < 0:
+        J[r, c] = value
+    else:
+        J[c, band_offset + r - c] = value
+
+
 @numba.njit(cache=True)
 def jac_core(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, track_arrays,
              tab_x0, tab_dx, tab_c, mband0, bw, perm, pos_q, pos_v, pos_s, law, work, diag_w,
              diag_r, J, hb, typ, st_start, q_station, s_station, state_kind, state_index,
-             reach, jw, xp):
-    """Banded Jacobian ∂ẋ/∂x at (t, x) into ``J`` (n_states × n_states, entries within
-    ``hb`` of the diagonal; the rest is left untouched).
+             reach, jw, xp, band_offset):
+    """Banded Jacobian ∂ẋ/∂x at (t, x) into ``J``, entries within ``hb`` of the diagonal
+    (the rest is left untouched): with ``band_offset`` < 0, ``J`` is the full
+    n_states × n_states matrix, entry (r, c) at ``J[r, c]``; with ``band_offset`` = s ≥ 0 it
+    is SUNDIALS' band storage seen as an (n_states, ldim) array, entry (r, c) at
+    ``J[c, s + r − c]`` (column-major band, s the stored upper bandwidth).
 
     The generalised forces Q and the internal-state rates of station j depend only on the
     states of stations j − ``reach`` … j + ``reach`` (guidance rows and inter-car elements
@@ -775,7 +810,7 @@ def jac_core(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, trac
     dm = jw[5, :n]
     _forces(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, track_arrays,
             tab_x0, tab_dx, tab_c, pos_q, pos_v, pos_s, law, xd, work, diag_w, diag_r, 0,
-            False, 0)
+            False, 2)
     for i in range(nd):
         Q0[i] = work[2, i]
     for i in range(ns):
@@ -784,6 +819,8 @@ def jac_core(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, trac
         dm[j] = work[17 + nd, j]
         work[18 + nd, 2 * j] = work[19 + nd, 2 * j]
         work[18 + nd, 2 * j + 1] = work[19 + nd, 2 * j + 1]
+        work[21 + nd, 2 * j] = work[20 + nd, 2 * j]
+        work[21 + nd, 2 * j + 1] = work[20 + nd, 2 * j + 1]
     _accelerations(work, mband0, bw, perm, n, nd, iu0)
     for i in range(nd):
         acc0[perm[i]] = work[4, i]
@@ -793,9 +830,9 @@ def jac_core(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, trac
         r0 = c - hb if c - hb > 0 else 0
         r1 = c + hb + 1 if c + hb + 1 < nx else nx
         for r in range(r0, r1):
-            J[r, c] = 0.0
+            _jset(J, r, c, 0.0, band_offset)
     for i in range(nd):
-        J[pos_q[i], pos_v[i]] = 1.0
+        _jset(J, pos_q[i], pos_v[i], 1.0, band_offset)
     maxsize = 0
     for j in range(n):
         if st_start[j + 1] - st_start[j] > maxsize:
@@ -838,9 +875,9 @@ def jac_core(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, trac
                 for i in range(nd):
                     row = pos_v[perm[i]]
                     if -hb <= row - c <= hb:
-                        J[row, c] = rhs[i]
+                        _jset(J, row, c, rhs[i], band_offset)
                 for i in range(ns):
                     d = s_station[i] - j
                     row = pos_s[i]
                     if -reach <= d <= reach and -hb <= row - c <= hb:
-                        J[row, c] = (work[3, i] - S0[i]) * inv
+                        _jset(J, row, c, (work[3, i] - S0[i]) * inv, band_offset)

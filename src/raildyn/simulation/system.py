@@ -327,7 +327,7 @@ class NonlinearSystem:
             tab_x0=float(tab_x0), tab_dx=float(tab_dx),
             tab_c=np.ascontiguousarray(tab_c), mband0=mband, bw=bw,
             perm=np.concatenate([perm, inv]), pos_q=pos_q, pos_v=pos_v, pos_s=pos_s)
-        self._work = np.zeros((20 + nd, max(width, 2 * n)))
+        self._work = np.zeros((22 + nd, max(width, 2 * n)))
         self._diag_w = np.zeros((n, 2, len(nl.DIAG_WHEEL)))
         self._diag_r = np.zeros((n, len(nl.DIAG_RODAL)))
         self.station_start = np.array(station_start)
@@ -376,7 +376,7 @@ class NonlinearSystem:
                     a["pos_q"], a["pos_v"], a["pos_s"], self.law, self._work, self._diag_w,
                     self._diag_r, J, self.half_band, d["typ"], d["st_start"], d["q_station"],
                     d["s_station"], d["state_kind"], d["state_index"], d["reach"], d["jw"],
-                    d["xp"])
+                    d["xp"], -1)
 
     def rhs(self, t, x, xdot):
         """Fill ``xdot`` with dx/dt at (t, x) (CVODE signature)."""

@@ -21,16 +21,18 @@ a straight); callers check the range (:func:`raildyn.track.kinematics.frame_kine
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
+from numba.extending import register_jitable
 from scipy.special import fresnel
 
 from .spec import Track
 
 __all__ = ["Alignment", "build_alignment", "segment_index", "angles_by_distance",
-           "jit_angles_by_distance", "curvature", "cross_level", "heading", "cant_angle",
+           "angles_by_distance_into", "jit_angles_by_distance", "curvature", "cross_level", "heading", "cant_angle",
            "plan_position", "ANGLE_ROWS"]
 
 ANGLE_ROWS = ("curvature", "curvature_slope", "heading", "cant_angle", "cant_angle_slope",
@@ -128,8 +130,10 @@ def segment_index(s_start: np.ndarray, s: np.ndarray) -> np.ndarray:
 def angles_by_distance(s, s_start, kappa0, dkappa, cross0, dcross, heading0, contact_distance):
     """Curvature, heading and cant angle with their distance derivatives at distances ``s``.
 
-    Written with numpy operations that numba supports, so that
-    ``numba.njit(angles_by_distance)`` works (see :func:`jit_angles_by_distance`).
+    Allocates the result and fills it with :func:`angles_by_distance_into`; both are plain
+    Python that numba compiles (:func:`jit_angles_by_distance`, and the simulation kernel
+    calls :func:`angles_by_distance_into` on its own buffer). From Python, prefer the compiled
+    :func:`jit_angles_by_distance` for long arrays.
 
     Parameters
     ----------
@@ -148,23 +152,39 @@ def angles_by_distance(s, s_start, kappa0, dkappa, cross0, dcross, heading0, con
         αx = asin(c/(2e0)), dαx/ds = c'/√((2e0)² − c²), d²αx/ds² = c'² c/((2e0)² − c²)^{3/2}
         (c'' = 0 within a segment; the steps of c' at the joints are not impulses here).
     """
-    idx = np.searchsorted(s_start, s, side="right") - 1
-    idx = np.minimum(np.maximum(idx, 0), s_start.shape[0] - 2)
-    u = s - s_start[idx]
-    k0 = kappa0[idx]
-    dk = dkappa[idx]
-    c = cross0[idx] + dcross[idx] * u
-    dc = dcross[idx]
-    d2 = contact_distance * contact_distance - c * c
-    root = np.sqrt(d2)
     out = np.empty((6, s.shape[0]))
-    out[0] = k0 + dk * u
-    out[1] = dk
-    out[2] = heading0[idx] + k0 * u + 0.5 * dk * u * u
-    out[3] = np.arcsin(c / contact_distance)
-    out[4] = dc / root
-    out[5] = dc * dc * c / (d2 * root)
+    angles_by_distance_into(s, s_start, kappa0, dkappa, cross0, dcross, heading0,
+                            contact_distance, out)
     return out
+
+
+@register_jitable
+def angles_by_distance_into(s, s_start, kappa0, dkappa, cross0, dcross, heading0,
+                            contact_distance, out):
+    """:func:`angles_by_distance` written into ``out`` (shape (6, m)), without allocating:
+    the nonlinear simulation evaluates it at every right-hand-side call."""
+    last = s_start.shape[0] - 2
+    cd2 = contact_distance * contact_distance
+    for k in range(s.shape[0]):
+        sk = s[k]
+        i = np.searchsorted(s_start, sk, side="right") - 1
+        if i < 0:
+            i = 0
+        elif i > last:
+            i = last
+        u = sk - s_start[i]
+        k0 = kappa0[i]
+        dk = dkappa[i]
+        dc = dcross[i]
+        c = cross0[i] + dc * u
+        d2 = cd2 - c * c
+        root = math.sqrt(d2)
+        out[0, k] = k0 + dk * u
+        out[1, k] = dk
+        out[2, k] = heading0[i] + k0 * u + 0.5 * dk * u * u
+        out[3, k] = math.asin(c / contact_distance)
+        out[4, k] = dc / root
+        out[5, k] = dc * dc * c / (d2 * root)
 
 
 @lru_cache(maxsize=1)
@@ -177,7 +197,7 @@ def jit_angles_by_distance():
 
 def _rows(al: Alignment, s) -> np.ndarray:
     s = np.atleast_1d(np.asarray(s, dtype=float))
-    return angles_by_distance(s.ravel(), *al.kernel_arrays()).reshape((6,) + s.shape)
+    return jit_angles_by_distance()(s.ravel(), *al.kernel_arrays()).reshape((6,) + s.shape)
 
 
 def curvature(al: Alignment, s) -> np.ndarray:

@@ -410,7 +410,7 @@ def frame_kinematics(track: Track | Alignment, offsets, speed: float, time,
         raise InputError("t_end", f"couplings reach s = {np.min(s):g} … {np.max(s):g} m, "
                          f"outside the circuit 0 … {L:g} m; with these offsets and "
                          f"V = {speed:g} m/s the run must end by t = {t_max:.6g} s")
-    rows = angles_by_distance(s.ravel(), *al.kernel_arrays()).reshape((6,) + s.shape)
+    rows = jit_angles_by_distance()(s.ravel(), *al.kernel_arrays()).reshape((6,) + s.shape)
     kappa, dkappa, az, ax, dax, d2ax = rows
     yaw_rate = speed * kappa
     yaw_acc = speed * speed * dkappa
