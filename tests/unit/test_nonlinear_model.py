@@ -182,23 +182,35 @@ def test_nishimura_needs_its_data():
         restrained_train(**{"nonlinear.air_spring_model": "nishimura"})
 
 
-def test_banded_mass_solve_matches_dense():
-    """The kernel's banded Cholesky solve of M(u) q̈ = Q equals a dense solve."""
+@pytest.mark.parametrize("n, bw", [(12, 3), (55, 8)])
+def test_banded_mass_solve_matches_dense(n, bw):
+    """The kernel's banded Cholesky solve of M(u) q̈ = Q equals a dense solve; the factor is
+    numpy's Cholesky factor (with the inverse diagonal stored); an indefinite matrix is
+    refused."""
     from raildyn.simulation.nonlinear import band_cholesky, band_solve
     rng = np.random.default_rng(1)
-    n, bw = 12, 3
     A = np.zeros((n, n))
     for i in range(n):
         for j in range(max(0, i - bw), i + 1):
             A[i, j] = A[j, i] = rng.normal()
     A += n * np.eye(n)
-    B = np.array([[A[i, i - k] if i - k >= 0 else 0.0 for k in range(bw + 1)]
-                  for i in range(n)])
+
+    def band(M):
+        return np.array([[M[i, i - k] if i - k >= 0 else 0.0 for k in range(bw + 1)]
+                         for i in range(n)])
+
+    B = band(A)
     b = rng.normal(size=n)
     x = b.copy()
     assert band_cholesky(B, bw)
     band_solve(B, bw, x)
     np.testing.assert_allclose(x, np.linalg.solve(A, b), rtol=1e-12)
+    L = np.linalg.cholesky(A)
+    expect = band(L)
+    expect[:, 0] = 1.0 / np.diag(L)
+    np.testing.assert_allclose(B, expect, rtol=1e-12, atol=1e-14)
+    A[n // 2, n // 2] = -1.0
+    assert not band_cholesky(band(A), bw)
 
 
 @pytest.mark.parametrize("lateral_velocity", [0.0, 0.05])

@@ -35,7 +35,7 @@ import numba
 
 from ..errors import InputError
 from ..spec.schema import check_number
-from .kalker import creep_coefficients_nb, kalker_coefficients_nb
+from .kalker import creep_coefficients_from_nb, kalker_coefficients_nb
 
 __all__ = [
     "CREEP_LAWS",
@@ -53,15 +53,24 @@ __all__ = [
 
 
 @numba.njit(cache=True)
-def _kalker_linear_nb(xi, eta, spin, normal_force, a, b, shear_modulus, nu, mu,
-                      correction, independent_wheel):
-    if normal_force <= 0.0 or a <= 0.0 or b <= 0.0:
-        return 0.0, 0.0, 0.0
-    f11, f22, f23, f33 = creep_coefficients_nb(a, b, shear_modulus, nu, correction)
+def _kalker_linear_core(c11, c22, c23, c33, xi, eta, spin, normal_force, a, b, shear_modulus,
+                        correction, independent_wheel):
+    f11, f22, f23, f33 = creep_coefficients_from_nb(c11, c22, c23, c33, a, b, shear_modulus,
+                                                    correction)
     x = 0.0 if independent_wheel else -f11 * xi
     t = -f22 * eta - f23 * spin
     m = f23 * eta - f33 * spin
     return x, t, m
+
+
+@numba.njit(cache=True)
+def _kalker_linear_nb(xi, eta, spin, normal_force, a, b, shear_modulus, nu, mu,
+                      correction, independent_wheel):
+    if normal_force <= 0.0 or a <= 0.0 or b <= 0.0:
+        return 0.0, 0.0, 0.0
+    c11, c22, c23, c33 = kalker_coefficients_nb(a / b, nu)
+    return _kalker_linear_core(c11, c22, c23, c33, xi, eta, spin, normal_force, a, b,
+                               shear_modulus, correction, independent_wheel)
 
 
 @numba.njit(cache=True)
@@ -80,11 +89,8 @@ def _saturate_jv(ex, ey, normal_force, a, b, shear_modulus, mu):
 
 
 @numba.njit(cache=True)
-def _johnson_vermeulen_nb(xi, eta, spin, normal_force, a, b, shear_modulus, nu, mu,
-                          correction, independent_wheel):
-    if normal_force <= 0.0 or a <= 0.0 or b <= 0.0:
-        return 0.0, 0.0, 0.0
-    c11, c22, c23, c33 = kalker_coefficients_nb(a / b, nu)
+def _johnson_vermeulen_core(c11, c22, c23, c33, xi, eta, spin, normal_force, a, b,
+                            shear_modulus, mu, correction, independent_wheel):
     c11 *= correction
     c22 *= correction
     c23 *= correction
@@ -98,11 +104,18 @@ def _johnson_vermeulen_nb(xi, eta, spin, normal_force, a, b, shear_modulus, nu, 
 
 
 @numba.njit(cache=True)
-def _shen_hedrick_elkins_nb(xi, eta, spin, normal_force, a, b, shear_modulus, nu, mu,
-                            correction, independent_wheel):
+def _johnson_vermeulen_nb(xi, eta, spin, normal_force, a, b, shear_modulus, nu, mu,
+                          correction, independent_wheel):
     if normal_force <= 0.0 or a <= 0.0 or b <= 0.0:
         return 0.0, 0.0, 0.0
     c11, c22, c23, c33 = kalker_coefficients_nb(a / b, nu)
+    return _johnson_vermeulen_core(c11, c22, c23, c33, xi, eta, spin, normal_force, a, b,
+                                   shear_modulus, mu, correction, independent_wheel)
+
+
+@numba.njit(cache=True)
+def _shen_hedrick_elkins_core(c11, c22, c23, c33, xi, eta, spin, normal_force, a, b,
+                              shear_modulus, mu, correction, independent_wheel):
     c11 *= correction
     c22 *= correction
     c23 *= correction
@@ -116,11 +129,28 @@ def _shen_hedrick_elkins_nb(xi, eta, spin, normal_force, a, b, shear_modulus, nu
 
 
 @numba.njit(cache=True)
+def _shen_hedrick_elkins_nb(xi, eta, spin, normal_force, a, b, shear_modulus, nu, mu,
+                            correction, independent_wheel):
+    if normal_force <= 0.0 or a <= 0.0 or b <= 0.0:
+        return 0.0, 0.0, 0.0
+    c11, c22, c23, c33 = kalker_coefficients_nb(a / b, nu)
+    return _shen_hedrick_elkins_core(c11, c22, c23, c33, xi, eta, spin, normal_force, a, b,
+                                     shear_modulus, mu, correction, independent_wheel)
+
+
+@numba.njit(cache=True)
 def _fastsim_nb(xi, eta, spin, normal_force, a, b, shear_modulus, nu, mu,
                 nx, ny, grid_scale, independent_wheel):
     if normal_force <= 0.0 or a <= 0.0 or b <= 0.0:
         return 0.0, 0.0, 0.0
     c11, c22, c23, c33 = kalker_coefficients_nb(a / b, nu)
+    return _fastsim_core(c11, c22, c23, xi, eta, spin, normal_force, a, b, shear_modulus, mu,
+                         nx, ny, grid_scale, independent_wheel)
+
+
+@numba.njit(cache=True)
+def _fastsim_core(c11, c22, c23, xi, eta, spin, normal_force, a, b, shear_modulus, mu,
+                  nx, ny, grid_scale, independent_wheel):
     g = shear_modulus
     l1 = 8.0 * a / (3.0 * c11 * g)
     l2 = 8.0 * a / (3.0 * c22 * g)
@@ -168,6 +198,13 @@ def _polach_nb(xi, eta, spin, normal_force, a, b, shear_modulus, nu, mu,
     if normal_force <= 0.0 or a <= 0.0 or b <= 0.0:
         return 0.0, 0.0, 0.0
     c11, c22, c23, c33 = kalker_coefficients_nb(a / b, nu)
+    return _polach_core(c11, c22, c23, c33, xi, eta, spin, normal_force, a, b, shear_modulus,
+                        mu, k_a, k_s, friction_ratio, friction_decay, speed, independent_wheel)
+
+
+@numba.njit(cache=True)
+def _polach_core(c11, c22, c23, c33, xi, eta, spin, normal_force, a, b, shear_modulus, mu,
+                 k_a, k_s, friction_ratio, friction_decay, speed, independent_wheel):
     g = shear_modulus
     if independent_wheel:
         xi = 0.0
@@ -438,17 +475,37 @@ def creep_forces_by_id(law, xi, eta, spin, n, a, b, g, nu, mu, corr, indep):
     no falling friction) run with their public defaults and ``corr`` scales their forces.
     Law 0 (or any other number) gives no creep force.
     """
+    if law < 1 or law > 5 or n <= 0.0 or a <= 0.0 or b <= 0.0:
+        return 0.0, 0.0, 0.0
+    c11, c22, c23, c33 = kalker_coefficients_nb(a / b, nu)
+    return creep_forces_by_id_with_coefficients(law, c11, c22, c23, c33, xi, eta, spin, n, a,
+                                                b, g, mu, corr, indep)
+
+
+@numba.njit(cache=True)
+def creep_forces_by_id_with_coefficients(law, c11, c22, c23, c33, xi, eta, spin, n, a, b, g,
+                                         mu, corr, indep):
+    """:func:`creep_forces_by_id` with Kalker's coefficients C11 … C33 of the ellipse
+    (:func:`raildyn.contact.kalker.kalker_coefficients`, at a/b) given: they depend on a/b
+    only, so that a caller evaluating one contact at several normal forces (a, b ∝ N^(1/3),
+    a/b fixed) looks them up once."""
+    if n <= 0.0 or a <= 0.0 or b <= 0.0:
+        return 0.0, 0.0, 0.0
     if law == 1:
-        return _kalker_linear_nb(xi, eta, spin, n, a, b, g, nu, mu, corr, indep)
+        return _kalker_linear_core(c11, c22, c23, c33, xi, eta, spin, n, a, b, g, corr, indep)
     if law == 2:
-        return _johnson_vermeulen_nb(xi, eta, spin, n, a, b, g, nu, mu, corr, indep)
+        return _johnson_vermeulen_core(c11, c22, c23, c33, xi, eta, spin, n, a, b, g, mu, corr,
+                                       indep)
     if law == 3:
-        return _shen_hedrick_elkins_nb(xi, eta, spin, n, a, b, g, nu, mu, corr, indep)
+        return _shen_hedrick_elkins_core(c11, c22, c23, c33, xi, eta, spin, n, a, b, g, mu,
+                                         corr, indep)
     if law == 4:
-        x, t, m = _fastsim_nb(xi, eta, spin, n, a, b, g, nu, mu, 48, 44, 1.1, indep)
+        x, t, m = _fastsim_core(c11, c22, c23, xi, eta, spin, n, a, b, g, mu, 48, 44, 1.1,
+                                indep)
         return corr * x, corr * t, corr * m
     if law == 5:
-        x, t, m = _polach_nb(xi, eta, spin, n, a, b, g, nu, mu, 1.0, 1.0, 1.0, 0.0, 1.0, indep)
+        x, t, m = _polach_core(c11, c22, c23, c33, xi, eta, spin, n, a, b, g, mu, 1.0, 1.0, 1.0,
+                               0.0, 1.0, indep)
         return corr * x, corr * t, corr * m
     return 0.0, 0.0, 0.0
 
@@ -457,7 +514,8 @@ def creep_forces_by_id(law, xi, eta, spin, n, a, b, g, nu, mu, corr, indep):
 #: own linear forces (e.g. with Joly's fixed coefficients).
 saturate_johnson_vermeulen = _saturate_jv
 
-__all__ += ["LAW_IDS", "creep_forces_by_id", "saturate_johnson_vermeulen"]
+__all__ += ["LAW_IDS", "creep_forces_by_id", "creep_forces_by_id_with_coefficients",
+            "saturate_johnson_vermeulen"]
 
 #: Creep laws by name.
 CREEP_LAWS: dict[str, Callable] = {

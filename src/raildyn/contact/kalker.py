@@ -164,9 +164,16 @@ def _asymptotes(branch, g, nu):
 def creep_coefficients_nb(a, b, shear_modulus, nu, correction):
     """Compiled core of :func:`creep_coefficients` (no input checks). Returns (f11, f22, f23, f33)."""
     c11, c22, c23, c33 = kalker_coefficients_nb(a / b, nu)
+    return creep_coefficients_from_nb(c11, c22, c23, c33, a, b, shear_modulus, correction)
+
+
+@numba.njit(cache=True)
+def creep_coefficients_from_nb(c11, c22, c23, c33, a, b, shear_modulus, correction):
+    """(f11, f22, f23, f33) from Kalker's C_ij of the ellipse: k G ab C11, k G ab C22,
+    k G (ab)^{3/2} C23, k G (ab)² C33 (k the correction factor)."""
     ab = a * b
     k = correction * shear_modulus
-    return k * ab * c11, k * ab * c22, k * ab ** 1.5 * c23, k * ab * ab * c33
+    return k * ab * c11, k * ab * c22, k * ab * math.sqrt(ab) * c23, k * ab * ab * c33
 
 
 

@@ -32,6 +32,8 @@ import numpy as np
 from numba import types
 from numba.extending import intrinsic
 
+from . import nonlinear as _nl
+
 __all__ = ["DirectCVODE", "available"]
 
 CV_BDF = 2
@@ -249,18 +251,16 @@ def _track(d):
 @lru_cache(maxsize=1)
 def _callbacks():
     """(rhs, jac) numba cfuncs with CVODE's signatures (pointers passed as int64, the same
-    registers on the platforms SUNDIALS wheels exist for); compiled once, cached on disk."""
-    from . import nonlinear as nl
-
-    rhs_core, jac_core = nl.rhs_core, nl.jac_core
-
+    registers on the platforms SUNDIALS wheels exist for); compiled once, cached on disk.
+    They refer to module globals only: a closure variable would change numba's cache key
+    in every process and recompile them each time."""
     @numba.cfunc(types.int32(types.float64, types.int64, types.int64, types.int64),
                  cache=True)
     def rhs(t, y, ydot, user_data):
         d = numba.carray(_i64_ptr(user_data), (_DESC_LEN,))
         n = d[_H_NSTATES]
         sc = _f1(d, _SCAL)
-        rhs_core(t, _nvector(d, y, n), _f1(d, _FP), _i1(d, _IP), _f2(d, _CARS), _f2(d, _RODS),
+        _nl.rhs_core(t, _nvector(d, y, n), _f1(d, _FP), _i1(d, _IP), _f2(d, _CARS), _f2(d, _RODS),
                  _i1(d, _GSTART), _f2(d, _GCOEF), _f2(d, _ENDS), _f1(d, _LDV), _f1(d, _LDF),
                  _f1(d, _S0), _track(d), sc[0], sc[1], _f3(d, _TABC), _f2(d, _MBAND),
                  d[_H_BW], _i1(d, _PERM), _i1(d, _POSQ), _i1(d, _POSV), _i1(d, _POSS),
@@ -277,7 +277,7 @@ def _callbacks():
         n = d[_H_NSTATES]
         sc = _f1(d, _SCAL)
         J = numba.carray(_f64_ptr(d[_H_JDATA]), (n, d[_H_LDIM]))
-        jac_core(t, _nvector(d, y, n), _f1(d, _FP), _i1(d, _IP), _f2(d, _CARS), _f2(d, _RODS),
+        _nl.jac_core(t, _nvector(d, y, n), _f1(d, _FP), _i1(d, _IP), _f2(d, _CARS), _f2(d, _RODS),
                  _i1(d, _GSTART), _f2(d, _GCOEF), _f2(d, _ENDS), _f1(d, _LDV), _f1(d, _LDF),
                  _f1(d, _S0), _track(d), sc[0], sc[1], _f3(d, _TABC), _f2(d, _MBAND),
                  d[_H_BW], _i1(d, _PERM), _i1(d, _POSQ), _i1(d, _POSV), _i1(d, _POSS),

@@ -23,6 +23,7 @@ import math
 import time as _time
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from ..errors import InputError
@@ -92,39 +93,70 @@ class Events:
         raise InputError("events", f"got {events!r}; expected None, an Events or a dict")
 
 
+@numba.njit(cache=True)
+def _scan_events(x, diag_w, diag_r, table_limit, divergence_limit, nadal_lim, timer, dt,
+                 nadal_duration):
+    """Compiled core of :func:`_check_events`: (code, rodal, wheel) with code 0 (none),
+    1 (state not finite), 2 (table range: first rodal beyond ``table_limit``), 3 (divergence:
+    largest displacement), 4 (Nadal: longest exceedance; ``nadal_duration`` < 0 disables it).
+    Advances the Nadal timers by ``dt``."""
+    for i in range(x.shape[0]):
+        if not math.isfinite(x[i]):
+            return 1, 0, 0
+    n = diag_r.shape[0]
+    jmax = 0
+    umax = -1.0
+    for j in range(n):
+        au = abs(diag_r[j, 4])
+        if au > table_limit:
+            return 2, j, 0
+        if au > umax:
+            umax, jmax = au, j
+    if umax > divergence_limit:
+        return 3, jmax, 0
+    if nadal_duration < 0.0:
+        return 0, 0, 0
+    tmax, jt, wt = -1.0, 0, 0
+    for j in range(n):
+        for w in range(2):
+            Q = diag_w[j, w, 0]
+            # Y/Q above the limit, a wheel without a positive Q counting as above it
+            if diag_w[j, w, 1] > nadal_lim * Q or not Q > 0.0:
+                timer[j, w] += dt
+            else:
+                timer[j, w] = 0.0
+            if timer[j, w] > tmax:
+                tmax, jt, wt = timer[j, w], j, w
+    if tmax > nadal_duration:
+        return 4, jt, wt
+    return 0, 0, 0
+
+
 def _check_events(system, x, diag_w, diag_r, ev, state, dt):
-    """Return a stop reason or None; ``state`` carries the Nadal exceedance timers (and the
-    wheels' Nadal limits, computed once)."""
-    if not math.isfinite(float(np.sum(x))) and not np.all(np.isfinite(x)):
+    """Return a stop reason (kind, message) or None; ``state`` carries the Nadal exceedance
+    timers and the wheels' Nadal limit, computed once."""
+    lim = state.get("nadal_limit")
+    if lim is None:
+        lim = state["nadal_limit"] = float(nadal_limit(system.nadal_angle, system.friction))
+        table = (float(system.table.u[-1]) if ev.table_range and system.table is not None
+                 else math.inf)
+        state["table_limit"] = table
+    code, j, w = _scan_events(x, diag_w, diag_r, state["table_limit"], ev.divergence_limit,
+                              lim, state["nadal"], dt,
+                              -1.0 if ev.nadal_duration is None else ev.nadal_duration)
+    if code == 0:
+        return None
+    if code == 1:
         return "divergence", "the state is not finite"
-    uc = diag_r[:, 4]
-    au = np.abs(uc)
-    umax = float(au.max())
-    if ev.table_range and system.table is not None:
-        lim = system.table.u[-1]
-        if umax > lim:
-            j = int(np.flatnonzero(au > lim)[0])
-            return "table_range", (f"rodal {j + 1}: lateral displacement {uc[j] * 1e3:.2f} mm "
-                                   f"beyond the contact table (±{lim * 1e3:.1f} mm)")
-    if umax > ev.divergence_limit:
-        j = int(np.argmax(au))
-        return "divergence", (f"rodal {j + 1}: lateral displacement {uc[j] * 1e3:.1f} mm above "
+    uc = diag_r[j, 4]
+    if code == 2:
+        return "table_range", (f"rodal {j + 1}: lateral displacement {uc * 1e3:.2f} mm "
+                               f"beyond the contact table (±{state['table_limit'] * 1e3:.1f} mm)")
+    if code == 3:
+        return "divergence", (f"rodal {j + 1}: lateral displacement {uc * 1e3:.1f} mm above "
                               f"the divergence limit {ev.divergence_limit * 1e3:.1f} mm")
-    if ev.nadal_duration is not None:
-        Q, Y = diag_w[:, :, 0], diag_w[:, :, 1]
-        lim = state.get("nadal_limit")
-        if lim is None:
-            lim = state["nadal_limit"] = nadal_limit(system.nadal_angle, system.friction)
-        # Y/Q > limit, a wheel without a positive Q counting as above it
-        over = (Y > lim * Q) | ~(Q > 0)
-        timer = state["nadal"]
-        timer += dt
-        timer[~over] = 0.0
-        if timer.max() > ev.nadal_duration:
-            j, w = np.unravel_index(int(np.argmax(timer)), over.shape)
-            return "nadal", (f"rodal {j + 1} {'left' if w == 0 else 'right'} wheel: Y/Q above "
-                             f"the Nadal limit for more than {ev.nadal_duration:g} s")
-    return None
+    return "nadal", (f"rodal {j + 1} {'left' if w == 0 else 'right'} wheel: Y/Q above "
+                     f"the Nadal limit for more than {ev.nadal_duration:g} s")
 
 
 def integrate(system: NonlinearSystem, x0, t_end: float, *, method: str = "cvode",
@@ -211,7 +243,7 @@ def integrate(system: NonlinearSystem, x0, t_end: float, *, method: str = "cvode
 
             def advance(tk):
                 flag, y = solver.advance(tk)
-                return flag >= 0, solver.flag_name(flag), y
+                return flag >= 0, (solver.flag_name(flag) if flag < 0 else ""), y
         else:
             from sksundae.cvode import CVODE
             hb = system.half_band

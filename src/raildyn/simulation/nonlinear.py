@@ -72,7 +72,8 @@ import math
 
 import numba
 
-from ..contact.creep import LAW_IDS, creep_forces_by_id
+from ..contact.creep import LAW_IDS, creep_forces_by_id_with_coefficients
+from ..contact.kalker import kalker_coefficients_nb
 from ..model.laws import damper_curve_velocity
 from ..contact.creepage import contact_creepages_nb
 from ..contact.geometry import evaluate_ppoly_uniform_into
@@ -111,23 +112,26 @@ _I = {k: i for i, k in enumerate(IP)}
 
 @numba.njit(cache=True)
 def band_cholesky(B, bw):
-    """In-place Cholesky factor of a symmetric band matrix in lower band storage."""
+    """In-place Cholesky factor L (M = L Lᵀ) of a symmetric band matrix in lower band storage
+    (``B[i, i − j]`` = M_ij for 0 ≤ i − j ≤ bw). On return ``B[i, i − j]`` = L_ij below the
+    diagonal and ``B[i, 0]`` = 1 / L_ii: the inverse diagonal turns the divisions of the
+    factorisation and of :func:`band_solve` into multiplications, off the critical path.
+    Returns False (and stops) if M is not positive definite."""
     n = B.shape[0]
     for i in range(n):
         j0 = i - bw if i - bw > 0 else 0
-        for j in range(j0, i + 1):
+        for j in range(j0, i):
             s = B[i, i - j]
-            k0 = j0 if j0 > j - bw else j - bw
-            if k0 < 0:
-                k0 = 0
+            k0 = j - bw if j - bw > j0 else j0
             for k in range(k0, j):
                 s -= B[i, i - k] * B[j, j - k]
-            if i == j:
-                if s <= 0.0:
-                    return False
-                B[i, 0] = math.sqrt(s)
-            else:
-                B[i, i - j] = s / B[j, 0]
+            B[i, i - j] = s * B[j, 0]
+        s = B[i, 0]
+        for k in range(j0, i):
+            s -= B[i, i - k] * B[i, i - k]
+        if s <= 0.0:
+            return False
+        B[i, 0] = 1.0 / math.sqrt(s)
     return True
 
 
@@ -140,13 +144,13 @@ def band_solve(B, bw, x):
         j0 = i - bw if i - bw > 0 else 0
         for j in range(j0, i):
             s -= B[i, i - j] * x[j]
-        x[i] = s / B[i, 0]
+        x[i] = s * B[i, 0]
     for i in range(n - 1, -1, -1):
         s = x[i]
         j1 = i + bw if i + bw < n - 1 else n - 1
         for j in range(i + 1, j1 + 1):
             s -= B[j, j - i] * x[j]
-        x[i] = s / B[i, 0]
+        x[i] = s * B[i, 0]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -193,7 +197,8 @@ def _wheel_creep(N, wk, o, mode, law, fp, Estar, Gm, nu, mu, corr, solid):
     """Creep forces (X, T, M) and Hertz semi-axes (a, b) of one wheel at normal force N.
 
     ``wk[o:o + 12]`` holds the wheel's γ, r, e, cos γs, sin γs, y_c, ξx, ξy, ξsp and the
-    Hertz semi-axes a, b [m] of its contact at a normal force of 1 N. ``mode`` 1 (Joly/Kalker, the linear model's
+    Hertz semi-axes a, b [m] of its contact at a normal force of 1 N (``o`` = 0 left wheel, 12
+    right), ``wk[24 + 4 o / 12:][:4]`` Kalker's C11, C22, C23, C33 at its a/b. ``mode`` 1 (Joly/Kalker, the linear model's
     contact) uses the constant coefficients f11…f33 of ``fp`` and ignores N.
     """
     xi = wk[o + 6]
@@ -204,7 +209,10 @@ def _wheel_creep(N, wk, o, mode, law, fp, Estar, Gm, nu, mu, corr, solid):
         c = N ** (1.0 / 3.0) if N > 0.0 else 0.0
         ha = wk[o + 9] * c
         hb = wk[o + 10] * c
-        X, T, M = creep_forces_by_id(law, xi, eta, sp, N, ha, hb, Gm, nu, mu, corr, solid == 0)
+        oc = 24 + (o // 12) * 4
+        X, T, M = creep_forces_by_id_with_coefficients(law, wk[oc], wk[oc + 1], wk[oc + 2],
+                                                       wk[oc + 3], xi, eta, sp, N, ha, hb, Gm,
+                                                       mu, corr, solid == 0)
         return X, T, M, ha, hb
     on = 1.0 if law != 0 else 0.0
     X = -on * fp[15] * xi if solid == 1 else 0.0
@@ -277,7 +285,7 @@ def _forces(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, track
     sint = work[5, :ns + 1]
     gval = work[6, :N_TABLE_COLUMNS]
     gder = work[7, :N_TABLE_COLUMNS]
-    wk = work[8, :24]
+    wk = work[8, :32]
     for i in range(nd):
         q[i] = x[pos_q[i]]
         v[i] = 0.0 if static else x[pos_v[i]]
@@ -482,6 +490,12 @@ def _forces(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, track
                                                       0.5 * gval[_CYL + wi], Estar)
                 wk[o + 9] = ha1
                 wk[o + 10] = hb1
+                # Kalker's coefficients depend on a/b only, the same at every normal force
+                # of the Newton iteration below (a, b ∝ N^(1/3)): looked up once per wheel
+                if law != 0:
+                    oc = 24 + 4 * wi
+                    wk[oc], wk[oc + 1], wk[oc + 2], wk[oc + 3] = kalker_coefficients_nb(
+                        ha1 / hb1, nu)
             else:
                 gam = fp[14] + side * fp[12] * uc
                 rr = r0 + side * fp[13] * uc
@@ -738,13 +752,21 @@ def rhs_core(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, trac
     return nlift
 
 
+@numba.njit(cache=True, inline="always")
+def _mass_band(work, nd, bw):
+    """The (nd, bw + 1) band storage of the mass matrix, packed contiguously in rows
+    9 … 9 + nd of ``work`` (a contiguous view: numba then indexes it with constant strides,
+    about twice as fast as the strided ``work[9:9 + nd, :bw + 1]``)."""
+    return work[9:9 + nd].reshape(-1)[:nd * (bw + 1)].reshape((nd, bw + 1))
+
+
 @numba.njit(cache=True)
 def _accelerations(work, mband0, bw, perm, n, nd, iu0):
     """Solve M(q) a = Q for the accelerations (band order, in ``work[4, :nd]``) with the
     banded mass matrix and the u-dependent diagonal stored by :func:`_forces`; the Cholesky
-    factor is left in ``work[9:9 + nd, :bw + 1]``."""
+    factor is left in :func:`_mass_band` (rows 9 … 9 + nd of ``work``)."""
     Q = work[2, :nd]
-    B = work[9:9 + nd, :bw + 1]
+    B = _mass_band(work, nd, bw)
     for i in range(nd):
         for k in range(bw + 1):
             B[i, k] = mband0[i, k]
@@ -825,7 +847,7 @@ def jac_core(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, trac
     for i in range(nd):
         acc0[perm[i]] = work[4, i]
     # the Cholesky factor stays in work[9:9 + nd]: _forces does not touch those rows
-    L = work[9:9 + nd, :bw + 1]
+    L = _mass_band(work, nd, bw)
     for c in range(nx):
         r0 = c - hb if c - hb > 0 else 0
         r1 = c + hb + 1 if c + hb + 1 < nx else nx

@@ -320,7 +320,7 @@ class NonlinearSystem:
         ka = al.kernel_arrays()
         track_arrays = tuple(np.ascontiguousarray(a, dtype=float) for a in ka[:6]) + (
             np.array([ka[6]]),)
-        width = max(nd, ns + 1, nl.N_TABLE_COLUMNS, 24, bw + 1)
+        width = max(nd, ns + 1, nl.N_TABLE_COLUMNS, 32, bw + 1)
         self.arrays = dict(
             fp=fp, ip=ip, cars=cars, rods=rods, gstart=gstart, gcoef=gcoef, ends=ends,
             ld_v=ld_v, ld_f=ld_f, s0=self.s0.astype(float), track_arrays=track_arrays,
