@@ -265,7 +265,13 @@ class NonlinearSystem:
                 idx.append(self.coords.phi(j))
             idx.append(self.coords.u(j))
             station_q.append(idx)
-        perm = np.array([i for st in station_q for i in st], dtype=np.int64)
+        # order of the mass-matrix solve: the lateral coordinates (y, φ, u) station by
+        # station, then the vertical z: M has no z–lateral coupling, so that this block-diagonal
+        # order narrows the band (2 stations × 3 instead of × 4) of the Cholesky factorisation
+        # done at every right-hand-side call, and the z block is tridiagonal
+        vertical = [self.coords.z(j) for j in range(n)]
+        perm = np.array([i for st in station_q for i in st if i not in vertical] + vertical,
+                        dtype=np.int64)
         inv = np.empty(nd, dtype=np.int64)
         inv[perm] = np.arange(nd)
         Mp = M0[np.ix_(perm, perm)]
