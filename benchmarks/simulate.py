@@ -2,7 +2,9 @@
 
 * ``demo``: the 13-car train on ``examples/curve_R1500.toml`` at a_nc = 1.2 m/s², CVODE BDF on
   the numba kernel: simulated seconds per wall second (target ≥ 20, aim ≥ 100), over the first
-  ``DEMO_T`` s (or until a stop event);
+  ``DEMO_T`` s (or until a stop event), best of ``DEMO_REPEATS`` identical runs (the slowest is
+  reported too: on a shared machine the same run varies by up to 2× in wall time), with
+  CVODE's counters (steps, right-hand sides, Jacobians, failures);
 * ``baseline``: the same run with scipy's BDF (``solve_ivp``) and the same kernel executed as
   plain Python/numpy (the ``py_func`` of the kernel's
   two stages ``_forces`` and ``_accelerations``), over ``BASELINE_T`` s, and the ratio of the two
@@ -26,15 +28,29 @@ import numpy as np
 
 EX = Path(__file__).resolve().parents[1] / "examples"
 DEMO_T = 6.0
+DEMO_REPEATS = 3
 BASELINE_T = 0.05
 SCALING_T = 1.0
 
 
-def _demo(t_end=DEMO_T):
-    from raildyn.simulation import simulate
+def _demo(t_end=DEMO_T, repeats=DEMO_REPEATS):
+    """The demo run ``repeats`` times (identical runs: same steps, same result); returns the
+    last Simulation, the wall times [s] and CVODE's counters of one run."""
+    from raildyn.simulation import NonlinearSystem, simulate
+    from raildyn.simulation.integrate import integrate
     simulate(EX / "talgo_like_5.toml", EX / "curve_R1500.toml", alat=1.2, t_end=0.2)  # compile
-    sim = simulate(EX / "talgo_like_13.toml", EX / "curve_R1500.toml", alat=1.2, t_end=t_end)
-    return sim
+    walls = []
+    for _ in range(repeats):
+        sim = simulate(EX / "talgo_like_13.toml", EX / "curve_R1500.toml", alat=1.2,
+                       t_end=t_end)
+        walls.append(sim.wall_s)
+    from raildyn.simulation import static_equilibrium
+    from raildyn.spec.train import load
+    from raildyn.track.spec import load_track
+    system = NonlinearSystem(load(EX / "talgo_like_13.toml"),
+                             load_track(EX / "curve_R1500.toml"), sim.speed)
+    stats = integrate(system, static_equilibrium(system, 0.0), t_end)["solver_stats"]
+    return sim, walls, stats
 
 
 def _baseline(speed, t_end=BASELINE_T):
@@ -102,24 +118,26 @@ def _scaling(sizes=(7, 14, 28, 56), t_end=SCALING_T):
 
 
 def run(quick: bool = False) -> dict:
-    """The three measurements; ``quick`` (CI, < 20 s): a 1 s demo segment, a 0.01 s
+    """The three measurements; ``quick`` (CI, < 20 s): one 1 s demo segment, a 0.01 s
     baseline and the scaling over 7 and 14 rodales for 0.2 s."""
     if quick:
-        sim = _demo(1.0)
-        rate = sim.simulated_s / sim.wall_s
+        sim, walls, stats = _demo(1.0, 1)
         base_rate, nfev = _baseline(sim.speed, 0.01)
         scaling, slope = _scaling((7, 14), 0.2)
     else:
-        sim = _demo()
-        rate = sim.simulated_s / sim.wall_s
+        sim, walls, stats = _demo()
         base_rate, nfev = _baseline(sim.speed)
         scaling, slope = _scaling()
+    rate = sim.simulated_s / min(walls)
     return {
         "quick": quick,
         "demo_status": sim.status,
         "demo_simulated_s": sim.simulated_s,
-        "demo_wall_s": sim.wall_s,
+        "demo_wall_s": min(walls),
+        "demo_wall_s_all_repeats": walls,
+        "demo_solver_stats": stats,
         "simulated_s_per_wall_s": rate,
+        "simulated_s_per_wall_s_slowest_repeat": sim.simulated_s / max(walls),
         "baseline_scipy_bdf_numpy_simulated_s_per_wall_s": base_rate,
         "baseline_rhs_calls": int(nfev),
         "speedup_vs_baseline": rate / base_rate,

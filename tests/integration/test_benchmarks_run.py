@@ -13,3 +13,19 @@ def test_linear_benchmarks_run_and_report_ratios():
     assert proc.returncode == 0, proc.stderr
     row = json.loads(proc.stdout)["modal"][0]
     assert row["states"] == 110 and row["ratio"] > 0 and row["bare_eig_s"] > 0
+
+
+def test_simulation_benchmark_runs_and_reports_its_keys():
+    """``benchmarks/run.py simulate --quick`` (a 1 s demo segment, the scipy baseline, the
+    scaling over 7 and 14 running gears) runs and reports rates, CVODE's counters and the
+    scaling slope."""
+    proc = subprocess.run([sys.executable, str(REPO / "benchmarks" / "run.py"), "simulate",
+                           "--quick", "--json"], capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    row = json.loads(proc.stdout)["simulate"][0]
+    assert row["demo_status"] == "completed" and row["demo_simulated_s"] == 1.0
+    assert row["simulated_s_per_wall_s"] > 0 and row["speedup_vs_baseline"] > 0
+    st = row["demo_solver_stats"]
+    assert st["steps"] > 0 and st["rhs"] >= st["steps"] and st["jacobians"] >= 1
+    assert set(row["wall_s_per_simulated_s"]) == {"7", "14"}
+    assert row["scaling_loglog_slope"] == row["scaling_loglog_slope"]      # finite, not NaN

@@ -86,3 +86,24 @@ def test_backend_option_is_checked():
         integrate(system, x0, 0.1, backend="fortran")
     with pytest.raises(InputError, match="backend.*coloured Jacobian"):
         integrate(system, x0, 0.1, backend="direct", jacobian="difference-quotient")
+
+
+def test_compiled_output_record_equals_diagnostics():
+    """The integrator's compiled output step stores what :meth:`NonlinearSystem.diagnostics`
+    returns (accelerations, wheel and rodal quantities), to the normal-force Newton's
+    tolerance (the second call starts from the first one's forces)."""
+    system, x0 = _system()
+    x = x0.copy()
+    x[system.arrays["pos_v"]] += 1e-3
+    n_out, n = 3, system.train.n_rodales
+    X = np.zeros((n_out, system.n_states))
+    XD = np.zeros_like(X)
+    W = np.zeros((n_out, n, 2, system._diag_w.shape[2]))
+    R = np.zeros((n_out, n, system._diag_r.shape[1]))
+    system.record(0.7, x, 1, X, XD, W, R)
+    xd, dw, dr, _ = system.diagnostics(0.7, x)
+    assert np.array_equal(X[1], x)
+    np.testing.assert_allclose(XD[1], xd, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(W[1], dw, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(R[1], dr, rtol=1e-9, atol=1e-15)
+    assert not X[0].any() and not X[2].any()

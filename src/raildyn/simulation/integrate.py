@@ -1,14 +1,18 @@
 """Time integration of the nonlinear model: SUNDIALS CVODE (BDF) or scipy LSODA, stop events.
 
-CVODE (scikit-sundae) integrates with BDF orders 1–5, Newton iterations and CVODE's banded
-linear solver (the state is ordered by station; the band covers ``jacobian_band_stations``
-stations on each side, enough for the exponentially decaying coupling through the inverse mass
-matrix). The Jacobian is by default the coloured finite-difference one of
-:meth:`NonlinearSystem.jac` (one compiled call, ~40 force evaluations whatever the train
-length), or CVODE's own banded difference quotient (``jacobian="difference-quotient"``, one
-Python right-hand-side call per band group, 2·half_band + 1 of them). ``method="lsoda"`` uses ``scipy.integrate.solve_ivp`` as a
-cross-check. Output is taken at a fixed rate; after every output point the stop events are
-checked (so their time resolution is the output interval):
+CVODE (SUNDIALS, as shipped by scikit-sundae) integrates with BDF orders 1–5, Newton
+iterations and CVODE's banded linear solver (the state is ordered by station; the band covers
+``jacobian_band_stations`` stations on each side, enough for the exponentially decaying
+coupling through the inverse mass matrix). The Jacobian is by default the coloured
+finite-difference one of :meth:`NonlinearSystem.jac` (one compiled call, ~40 force evaluations
+whatever the train length), or CVODE's own banded difference quotient
+(``jacobian="difference-quotient"``, one Python right-hand-side call per band group,
+2·half_band + 1 of them). For the train model CVODE is driven directly by default
+(:mod:`raildyn.simulation.cvode_direct`: compiled callbacks, no Python between output times,
+the Jacobian reused for up to :data:`JACOBIAN_REUSE` steps), otherwise through scikit-sundae's
+Python interface (``backend``). ``method="lsoda"`` uses ``scipy.integrate.solve_ivp`` as a
+cross-check. Output is taken at a fixed rate (one compiled call per output point); after every
+output point the stop events are checked (so their time resolution is the output interval):
 
 * ``table_range``: a rodal's lateral displacement relative to the rail beyond the contact
   table (the rigid-contact tables end there: flange climbing or a table that is too short);
@@ -225,10 +229,15 @@ def integrate(system: NonlinearSystem, x0, t_end: float, *, method: str = "cvode
     status, message = "completed", "the run reached t_end"
     t0 = _time.perf_counter()
 
-    def record(k, x):
-        xd, dw, dr, _ = system.diagnostics(times[k], x)
-        X[k], XD[k], W[k], R[k] = x, xd, dw, dr
-        return dw, dr
+    if isinstance(system, NonlinearSystem):
+        def record(k, x):
+            system.record(times[k], x, k, X, XD, W, R)
+            return W[k], R[k]
+    else:
+        def record(k, x):
+            xd, dw, dr, _ = system.diagnostics(times[k], x)
+            X[k], XD[k], W[k], R[k] = x, xd, dw, dr
+            return dw, dr
 
     dw, dr = record(0, np.asarray(x0, float))
     k_done = 1

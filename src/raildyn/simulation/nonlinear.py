@@ -82,7 +82,7 @@ from ..track.alignment import angles_by_distance_into
 
 _ppoly_into = numba.njit(cache=True)(evaluate_ppoly_uniform_into)
 
-__all__ = ["rhs_core", "nishimura_air_spring", "band_cholesky", "band_solve", "DIAG_WHEEL",
+__all__ = ["rhs_core", "record_core", "nishimura_air_spring", "band_cholesky", "band_solve", "DIAG_WHEEL",
            "DIAG_RODAL", "LAW_IDS"]   # LAW_IDS: the creep laws by number (raildyn.contact.creep)
 
 # Columns of the per-wheel diagnostics array (n_rodales, 2, len(DIAG_WHEEL)); wheel 0 left, 1 right.
@@ -749,6 +749,32 @@ def rhs_core(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, trac
         xdot[pos_v[perm[i]]] = rhs[i]
     for i in range(ns):
         xdot[pos_s[i]] = sdot[i]
+    return nlift
+
+
+@numba.njit(cache=True)
+def record_core(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, track_arrays,
+                tab_x0, tab_dx, tab_c, mband0, bw, perm, pos_q, pos_v, pos_s, law, xdot, work,
+                diag_w, diag_r, k, X, XD, W, R):
+    """One output point: the accelerations (a :func:`rhs_core` pass with the diagnostics),
+    then the contact quantities with those accelerations in the normal forces (the
+    post-processing pass), stored in row ``k`` of X (state), XD (ẋ), W (wheels) and R
+    (rodales). Returns the number of wheels with a negative normal force."""
+    rhs_core(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, track_arrays,
+             tab_x0, tab_dx, tab_c, mband0, bw, perm, pos_q, pos_v, pos_s, law, xdot, work,
+             diag_w, diag_r, 1, False)
+    nlift = rhs_core(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0,
+                     track_arrays, tab_x0, tab_dx, tab_c, mband0, bw, perm, pos_q, pos_v, pos_s,
+                     law, xdot, work, diag_w, diag_r, -1, False)
+    for i in range(x.shape[0]):
+        X[k, i] = x[i]
+        XD[k, i] = xdot[i]
+    for j in range(diag_w.shape[0]):
+        for w in range(diag_w.shape[1]):
+            for c in range(diag_w.shape[2]):
+                W[k, j, w, c] = diag_w[j, w, c]
+        for c in range(diag_r.shape[1]):
+            R[k, j, c] = diag_r[j, c]
     return nlift
 
 

@@ -336,6 +336,7 @@ class NonlinearSystem:
         self._work = np.zeros((22 + nd, max(width, 2 * n)))
         self._diag_w = np.zeros((n, 2, len(nl.DIAG_WHEEL)))
         self._diag_r = np.zeros((n, len(nl.DIAG_RODAL)))
+        self._xdot_out = np.zeros(p)
         self.station_start = np.array(station_start)
         # data of the coloured Jacobian (nonlinear.jac_core)
         q_station = np.zeros(nd, dtype=np.int64)
@@ -409,6 +410,18 @@ class NonlinearSystem:
         lifts = self._call(t, x, xdot, -1, False)
         return xdot, self._diag_w.copy(), self._diag_r.copy(), lifts
 
+    def record(self, t, x, k, X, XD, W, R):
+        """Store the output point (t, x) in row ``k`` of the state, rate, wheel and rodal
+        arrays (what :meth:`diagnostics` returns, in one compiled call); returns the number
+        of wheels with a negative normal force."""
+        a = self.arrays
+        return nl.record_core(float(t), x, a["fp"], a["ip"], a["cars"], a["rods"], a["gstart"],
+                              a["gcoef"], a["ends"], a["ld_v"], a["ld_f"], a["s0"],
+                              a["track_arrays"], a["tab_x0"], a["tab_dx"], a["tab_c"],
+                              a["mband0"], a["bw"], a["perm"], a["pos_q"], a["pos_v"],
+                              a["pos_s"], self.law, self._xdot_out, self._work, self._diag_w,
+                              self._diag_r, int(k), X, XD, W, R)
+
     def with_curves_scaled(self, factor: float) -> "NonlinearSystem":
         """A copy running on the same circuit with its curvature, heading and cross level
         scaled by ``factor`` (a homotopy of the track: 0 straight, 1 the circuit itself; the
@@ -426,6 +439,7 @@ class NonlinearSystem:
         new._work = np.zeros_like(self._work)
         new._diag_w = np.zeros_like(self._diag_w)
         new._diag_r = np.zeros_like(self._diag_r)
+        new._xdot_out = np.zeros_like(self._xdot_out)
         new._jac_data = dict(self._jac_data, jw=np.zeros_like(self._jac_data["jw"]),
                              xp=np.zeros_like(self._jac_data["xp"]))
         return new
