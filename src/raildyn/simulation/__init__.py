@@ -158,4 +158,7 @@ def simulate(train, track, speed=None, alat=None, t_end=None, *, method="cvode",
                     rtol=rtol, atol=atol, progress=progress)
     ds = build_dataset(system, run)
     ds.attrs["method"] = method
+    ds.attrs["integrator_backend"] = run["backend"]
+    # CVODE's counters (steps, right-hand sides, Jacobians, failures) when the direct backend ran
+    ds.attrs["integrator_stats"] = ", ".join(f"{k}={v}" for k, v in run["solver_stats"].items())
     return Simulation(ds, run["status"], run["message"], run["wall_s"])

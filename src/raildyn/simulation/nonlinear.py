@@ -760,12 +760,13 @@ def record_core(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, t
     then the contact quantities with those accelerations in the normal forces (the
     post-processing pass), stored in row ``k`` of X (state), XD (ẋ), W (wheels) and R
     (rodales). Returns the number of wheels with a negative normal force."""
-    rhs_core(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, track_arrays,
-             tab_x0, tab_dx, tab_c, mband0, bw, perm, pos_q, pos_v, pos_s, law, xdot, work,
-             diag_w, diag_r, 1, False)
-    nlift = rhs_core(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0,
-                     track_arrays, tab_x0, tab_dx, tab_c, mband0, bw, perm, pos_q, pos_v, pos_s,
-                     law, xdot, work, diag_w, diag_r, -1, False)
+    nlift = 0
+    want = 1
+    for _ in range(2):          # one call site: numba compiles (inlines) the kernel once here
+        nlift = rhs_core(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0,
+                         track_arrays, tab_x0, tab_dx, tab_c, mband0, bw, perm, pos_q, pos_v,
+                         pos_s, law, xdot, work, diag_w, diag_r, want, False)
+        want = -1
     for i in range(x.shape[0]):
         X[k, i] = x[i]
         XD[k, i] = xdot[i]
