@@ -193,7 +193,8 @@ def integrate(system: NonlinearSystem, x0, t_end: float, *, method: str = "cvode
     -------
     dict with ``t`` (n_out,), ``x`` (n_out, n_states), ``wheel`` (n_out, N, 2, k),
     ``rodal`` (n_out, N, k), ``xdot`` (n_out, n_states), ``status`` ("completed" or a reason),
-    ``message``, ``wall_s``, ``backend`` ("cvode-direct", "cvode" or "lsoda") and
+    ``message``, ``wall_s`` (wall time of the integration loop: a first run's compilation of
+    the direct backend's callbacks and of the output step is not counted), ``backend`` ("cvode-direct", "cvode" or "lsoda") and
     ``solver_stats`` (CVODE's counters with the direct backend, else empty).
     """
     if method not in METHODS:
@@ -227,7 +228,6 @@ def integrate(system: NonlinearSystem, x0, t_end: float, *, method: str = "cvode
     total = system.speed * t_end
     state = {"nadal": np.zeros((n, 2))}
     status, message = "completed", "the run reached t_end"
-    t0 = _time.perf_counter()
 
     if isinstance(system, NonlinearSystem):
         def record(k, x):
@@ -239,7 +239,10 @@ def integrate(system: NonlinearSystem, x0, t_end: float, *, method: str = "cvode
             X[k], XD[k], W[k], R[k] = x, xd, dw, dr
             return dw, dr
 
+    # the first output point and a no-op event scan also compile (or load from numba's
+    # cache) their kernels on a first run, before the clock starts
     dw, dr = record(0, np.asarray(x0, float))
+    _scan_events(X[0], W[0], R[0], math.inf, math.inf, 0.0, state["nadal"], 0.0, -1.0)
     k_done = 1
     stats = {}
     if method == "cvode":
@@ -265,6 +268,7 @@ def integrate(system: NonlinearSystem, x0, t_end: float, *, method: str = "cvode
             def advance(tk):
                 res = solver.step(tk)
                 return res.success, str(res.message), res.y
+        t0 = _time.perf_counter()
         try:
             for k in range(1, n_out):
                 ok, msg, y = advance(times[k])
@@ -285,6 +289,7 @@ def integrate(system: NonlinearSystem, x0, t_end: float, *, method: str = "cvode
     else:
         from scipy.integrate import solve_ivp
         x = np.asarray(x0, float)
+        t0 = _time.perf_counter()
         for k in range(1, n_out):
             sol = solve_ivp(system.fun, (times[k - 1], times[k]), x, method="LSODA",
                             rtol=rtol, atol=atol, t_eval=[times[k]])
