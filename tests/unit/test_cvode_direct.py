@@ -107,3 +107,24 @@ def test_compiled_output_record_equals_diagnostics():
     np.testing.assert_allclose(W[1], dw, rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(R[1], dr, rtol=1e-9, atol=1e-15)
     assert not X[0].any() and not X[2].any()
+
+
+def test_kernel_error_stops_cvode_with_a_named_failure():
+    """An error inside the compiled right-hand side (here a division by a zero car length) is
+    a CVODE failure, not a silent success with a half-written derivative."""
+    system, x0 = _system()
+    with DirectCVODE(system, x0, rtol=1e-6, atol=_default_atol(system)) as cv:
+        system.arrays["cars"][:, 0] = 0.0
+        flag, _ = cv.advance(0.1)
+    assert flag < 0
+    assert "RHSFUNC" in cv.flag_name(flag) and "model kernel" in cv.flag_name(flag)
+
+
+def test_state_size_and_band_option_are_checked():
+    system, x0 = _system()
+    with pytest.raises(InputError, match="x0.*states"):
+        integrate(system, x0[:-1], 0.1)
+    with pytest.raises(ValueError, match="states"):
+        DirectCVODE(system, np.append(x0, 0.0), rtol=1e-6, atol=1e-7)
+    with pytest.raises(InputError, match="jacobian_band_stations"):
+        NonlinearSystem(system.train, system.track, 40.0, jacobian_band_stations=-1)

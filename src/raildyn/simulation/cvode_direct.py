@@ -38,6 +38,17 @@ __all__ = ["DirectCVODE", "available"]
 
 CV_BDF = 2
 CV_NORMAL = 1
+# return flags of cvode.h (SUNDIALS 7); CVodeGetReturnFlagName would allocate the string
+_FLAG_NAMES = {
+    0: "CV_SUCCESS", 1: "CV_TSTOP_RETURN", 2: "CV_ROOT_RETURN", 99: "CV_WARNING",
+    -1: "CV_TOO_MUCH_WORK", -2: "CV_TOO_MUCH_ACC", -3: "CV_ERR_FAILURE", -4: "CV_CONV_FAILURE",
+    -5: "CV_LINIT_FAIL", -6: "CV_LSETUP_FAIL", -7: "CV_LSOLVE_FAIL", -8: "CV_RHSFUNC_FAIL",
+    -9: "CV_FIRST_RHSFUNC_ERR", -10: "CV_REPTD_RHSFUNC_ERR", -11: "CV_UNREC_RHSFUNC_ERR",
+    -12: "CV_RTFUNC_FAIL", -13: "CV_NLS_INIT_FAIL", -14: "CV_NLS_SETUP_FAIL",
+    -15: "CV_CONSTR_FAIL", -16: "CV_NLS_FAIL", -20: "CV_MEM_FAIL", -21: "CV_MEM_NULL",
+    -22: "CV_ILL_INPUT", -23: "CV_NO_MALLOC", -24: "CV_BAD_K", -25: "CV_BAD_T",
+    -26: "CV_BAD_DKY", -27: "CV_TOO_CLOSE",
+}
 _FLAG_MEANING = {
     -1: "the solver took the maximum number of internal steps before the next output time",
     -2: "the solver could not satisfy the accuracy demanded (tolerances too tight)",
@@ -45,7 +56,7 @@ _FLAG_MEANING = {
     -4: "Newton convergence failures occurred too many times, or with the minimum step",
     -6: "the linear solver's setup (Jacobian, band factorisation) failed",
     -7: "the linear solver's solve failed",
-    -8: "the right-hand side failed in an unrecoverable manner",
+    -8: "the right-hand side failed in an unrecoverable manner (an error in the model kernel)",
 }
 
 _HEADER = 16          # int64 slots before the array records
@@ -102,7 +113,6 @@ class _Lib:
         proto(cvode, "CVodeSetJacEvalFrequency", i, vp, lg)
         proto(cvode, "CVode", i, vp, d, vp, ctypes.POINTER(d), i)
         proto(cvode, "CVodeFree", None, ctypes.POINTER(vp))
-        proto(cvode, "CVodeGetReturnFlagName", ctypes.c_char_p, lg)
         for name in ("CVodeGetNumSteps", "CVodeGetNumRhsEvals", "CVodeGetNumJacEvals",
                      "CVodeGetNumErrTestFails", "CVodeGetNumNonlinSolvConvFails",
                      "CVodeGetNumLinSolvSetups", "CVodeGetNumNonlinSolvIters"):
@@ -148,6 +158,9 @@ def _load():
     off = _check_layouts(lib)
     if isinstance(off, str):
         return None, off
+    if off != (8 if itype is ctypes.c_int else 16):
+        return None, (f"the N_Vector data pointer is at offset {off}, not where a "
+                      f"{itype.__name__} index type puts it")
     lib.nvector_data_offset = off
     return lib, None
 
@@ -248,42 +261,76 @@ def _track(d):
             _f1(d, _TA6))
 
 
+def _kernel_source_stamp() -> int:
+    """A 62-bit hash of the source of the packages whose compiled functions the callbacks
+    run. Numba decides whether a cached cfunc is stale from its own file only; the stamp, a
+    closure constant of the cfuncs, is part of their cache key, so that editing the kernel
+    (``nonlinear.py``, the creep laws, the track geometry, …) recompiles them instead of running
+    the old kernel on the new work-array layout."""
+    import hashlib
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    h = hashlib.sha256()
+    for sub in ("simulation", "contact", "track", "model"):
+        for path in sorted(glob.glob(os.path.join(root, sub, "*.py"))):
+            with open(path, "rb") as fh:
+                h.update(fh.read())
+    return int.from_bytes(h.digest()[:8], "little") >> 2 or 1
+
+
 @lru_cache(maxsize=1)
 def _callbacks():
     """(rhs, jac) numba cfuncs with CVODE's signatures (pointers passed as int64, the same
     registers on the platforms SUNDIALS wheels exist for); compiled once, cached on disk.
-    They refer to module globals only: a closure variable would change numba's cache key
-    in every process and recompile them each time."""
+    Apart from the source stamp (an integer constant) they refer to module globals only: a
+    closure variable holding an object would change numba's cache key in every process.
+    A kernel error returns -1 (CVODE then stops with a named failure) instead of passing
+    for success."""
+    stamp = _kernel_source_stamp()
+
     @numba.cfunc(types.int32(types.float64, types.int64, types.int64, types.int64),
                  cache=True)
     def rhs(t, y, ydot, user_data):
+        if stamp == 0:
+            return -1
         d = numba.carray(_i64_ptr(user_data), (_DESC_LEN,))
         n = d[_H_NSTATES]
         sc = _f1(d, _SCAL)
-        _nl.rhs_core(t, _nvector(d, y, n), _f1(d, _FP), _i1(d, _IP), _f2(d, _CARS), _f2(d, _RODS),
-                 _i1(d, _GSTART), _f2(d, _GCOEF), _f2(d, _ENDS), _f1(d, _LDV), _f1(d, _LDF),
-                 _f1(d, _S0), _track(d), sc[0], sc[1], _f3(d, _TABC), _f2(d, _MBAND),
-                 d[_H_BW], _i1(d, _PERM), _i1(d, _POSQ), _i1(d, _POSV), _i1(d, _POSS),
-                 d[_H_LAW], _nvector(d, ydot, n), _f2(d, _WORK), _f3(d, _DIAGW),
-                 _f2(d, _DIAGR), d[_H_ZERO], d[_H_ZERO] != 0)
+        # (the arguments are gathered before the try block: numba does not compile a call
+        # with this many arguments inside one)
+        args = (t, _nvector(d, y, n), _f1(d, _FP), _i1(d, _IP), _f2(d, _CARS), _f2(d, _RODS),
+                _i1(d, _GSTART), _f2(d, _GCOEF), _f2(d, _ENDS), _f1(d, _LDV), _f1(d, _LDF),
+                _f1(d, _S0), _track(d), sc[0], sc[1], _f3(d, _TABC), _f2(d, _MBAND),
+                d[_H_BW], _i1(d, _PERM), _i1(d, _POSQ), _i1(d, _POSV), _i1(d, _POSS),
+                d[_H_LAW], _nvector(d, ydot, n), _f2(d, _WORK), _f3(d, _DIAGW),
+                _f2(d, _DIAGR), d[_H_ZERO], d[_H_ZERO] != 0)
+        try:
+            _nl.rhs_core(*args)
+        except Exception:
+            return -1
         return 0
 
     @numba.cfunc(types.int32(types.float64, types.int64, types.int64, types.int64,
                              types.int64, types.int64, types.int64, types.int64), cache=True)
     def jac(t, y, fy, jmat, user_data, tmp1, tmp2, tmp3):
+        if stamp == 0:
+            return -1
         d = numba.carray(_i64_ptr(user_data), (_DESC_LEN,))
         if jmat != d[_H_JMAT]:
             return -1          # not the matrix whose storage the descriptor describes
         n = d[_H_NSTATES]
         sc = _f1(d, _SCAL)
         J = numba.carray(_f64_ptr(d[_H_JDATA]), (n, d[_H_LDIM]))
-        _nl.jac_core(t, _nvector(d, y, n), _f1(d, _FP), _i1(d, _IP), _f2(d, _CARS), _f2(d, _RODS),
-                 _i1(d, _GSTART), _f2(d, _GCOEF), _f2(d, _ENDS), _f1(d, _LDV), _f1(d, _LDF),
-                 _f1(d, _S0), _track(d), sc[0], sc[1], _f3(d, _TABC), _f2(d, _MBAND),
-                 d[_H_BW], _i1(d, _PERM), _i1(d, _POSQ), _i1(d, _POSV), _i1(d, _POSS),
-                 d[_H_LAW], _f2(d, _WORK), _f3(d, _DIAGW), _f2(d, _DIAGR), J, d[_H_HB],
-                 _f1(d, _TYP), _i1(d, _STSTART), _i1(d, _QST), _i1(d, _SST), _i1(d, _SKIND),
-                 _i1(d, _SINDEX), d[_H_REACH], _f2(d, _JW), _f1(d, _XP), d[_H_SMU])
+        args = (t, _nvector(d, y, n), _f1(d, _FP), _i1(d, _IP), _f2(d, _CARS), _f2(d, _RODS),
+                _i1(d, _GSTART), _f2(d, _GCOEF), _f2(d, _ENDS), _f1(d, _LDV), _f1(d, _LDF),
+                _f1(d, _S0), _track(d), sc[0], sc[1], _f3(d, _TABC), _f2(d, _MBAND),
+                d[_H_BW], _i1(d, _PERM), _i1(d, _POSQ), _i1(d, _POSV), _i1(d, _POSS),
+                d[_H_LAW], _f2(d, _WORK), _f3(d, _DIAGW), _f2(d, _DIAGR), J, d[_H_HB],
+                _f1(d, _TYP), _i1(d, _STSTART), _i1(d, _QST), _i1(d, _SST), _i1(d, _SKIND),
+                _i1(d, _SINDEX), d[_H_REACH], _f2(d, _JW), _f1(d, _XP), d[_H_SMU])
+        try:
+            _nl.jac_core(*args)
+        except Exception:
+            return -1
         return 0
 
     return rhs, jac
@@ -363,6 +410,8 @@ class DirectCVODE:
         n = system.n_states
         hb = system.half_band
         self.y = np.array(x0, dtype=float, copy=True)
+        if self.y.shape != (n,):
+            raise ValueError(f"x0 has shape {self.y.shape}; the system has {n} states")
         self._atol = np.ascontiguousarray(np.broadcast_to(np.asarray(atol, float), (n,)))
         self._ctx = ctypes.c_void_p()
         self._mem = ctypes.c_void_p()
@@ -415,9 +464,9 @@ class DirectCVODE:
             raise RuntimeError(f"{what}: {self.flag_name(flag)}")
 
     def flag_name(self, flag: int) -> str:
-        """SUNDIALS' name of a CVODE return flag, with what it means for the common failures."""
-        name = self._lib.CVodeGetReturnFlagName(int(flag))
-        name = name.decode() if name else str(flag)
+        """The name of a CVODE return flag (cvode.h), with what it means for the common
+        failures."""
+        name = _FLAG_NAMES.get(int(flag), f"CVODE flag {int(flag)}")
         why = _FLAG_MEANING.get(int(flag))
         return f"{name}: {why}" if why else name
 

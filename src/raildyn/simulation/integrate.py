@@ -210,6 +210,9 @@ def integrate(system: NonlinearSystem, x0, t_end: float, *, method: str = "cvode
     if backend not in BACKENDS:
         raise InputError("backend", f"got {backend!r}; expected one of {', '.join(BACKENDS)}")
     ev = Events.from_any(events)
+    x0 = np.asarray(x0, dtype=float)
+    if x0.shape != (system.n_states,):
+        raise InputError("x0", f"has shape {x0.shape}; the system has {system.n_states} states")
     if isinstance(system, NonlinearSystem):
         # the kernel keeps warm starts (normal forces, creep slopes) between calls: start
         # every run from the same memory so that a run is reproducible

@@ -559,6 +559,7 @@ def _forces(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, track
         NRo = 0.0
         TLo = 0.0
         TRo = 0.0
+        settled = False
         for it in range(30):
             XL, TL, ML, haL, hbL = _wheel_creep(NL, wk, 0, mode, law, fp, Estar, Gm, nu, mu,
                                                 corr, solid)
@@ -570,6 +571,7 @@ def _forces(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, track
                 # T does not depend on N: one exact step, then the forces (and, with the
                 # Hertz contact, the semi-axes) at the solution
                 if it == 1:
+                    settled = True
                     break
                 NL -= (f1 * a22 - a12 * f2) / det
                 NR -= (a11 * f2 - a21 * f1) / det
@@ -600,10 +602,18 @@ def _forces(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, track
             dNL = (f1 * j22 - j12 * f2) / dj
             dNR = (j11 * f2 - j21 * f1) / dj
             if abs(dNL) + abs(dNR) < 1e-14 * scale:
+                settled = True
                 break
             NLo, NRo, TLo, TRo = NL, NR, TL, TR
             NL -= dNL
             NR -= dNR
+        if not settled:
+            # iteration cap reached (not seen in practice): forces at the last iterate, so
+            # that N, the forces and the semi-axes stay consistent
+            XL, TL, ML, haL, hbL = _wheel_creep(NL, wk, 0, mode, law, fp, Estar, Gm, nu, mu,
+                                                corr, solid)
+            XR, TR, MR, haR, hbR = _wheel_creep(NR, wk, 12, mode, law, fp, Estar, Gm, nu, mu,
+                                                corr, solid)
         work[19 + nd, 2 * j] = NL
         work[19 + nd, 2 * j + 1] = NR
         work[20 + nd, 2 * j] = dTL

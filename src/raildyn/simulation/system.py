@@ -144,6 +144,10 @@ class NonlinearSystem:
         if self.contact not in CONTACT_MODELS:
             raise InputError("contact", f"got {self.contact!r}; expected one of "
                              f"{', '.join(CONTACT_MODELS)}")
+        if not (isinstance(self.jacobian_band_stations, (int, np.integer))
+                and self.jacobian_band_stations >= 0):
+            raise InputError("jacobian_band_stations", f"got {self.jacobian_band_stations!r}; "
+                             "expected an integer >= 0 (stations on each side of the band)")
         n = tr.n_rodales
         if n < 3:
             raise InputError("train.composition", "the nonlinear model needs at least 2 cars "
