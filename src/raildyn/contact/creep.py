@@ -89,16 +89,19 @@ def _saturate_jv(ex, ey, normal_force, a, b, shear_modulus, mu):
 
 
 @numba.njit(cache=True)
-def _johnson_vermeulen_core(c11, c22, c23, c33, xi, eta, spin, normal_force, a, b,
-                            shear_modulus, mu, correction, independent_wheel):
+def _saturated_core(c11, c22, c23, c33, xi, eta, spin, normal_force, a, b, shear_modulus, mu,
+                    correction, independent_wheel, spin_in_lateral):
+    """Johnson–Vermeulen (``spin_in_lateral`` False) or Shen–Hedrick–Elkins (True: the spin
+    term √(ab) C23 ξsp joins the lateral creepage before saturation) from Kalker's C_ij."""
     c11 *= correction
     c22 *= correction
     c23 *= correction
     c33 *= correction
-    ex = 0.0 if independent_wheel else c11 * xi
-    x, t = _saturate_jv(ex, c22 * eta, normal_force, a, b, shear_modulus, mu)
     ab = a * b
     sab = math.sqrt(ab)
+    ex = 0.0 if independent_wheel else c11 * xi
+    ey = c22 * eta + sab * c23 * spin if spin_in_lateral else c22 * eta
+    x, t = _saturate_jv(ex, ey, normal_force, a, b, shear_modulus, mu)
     m = shear_modulus * ab * sab * (c23 * eta - sab * c33 * spin)
     return x, t, m
 
@@ -109,23 +112,8 @@ def _johnson_vermeulen_nb(xi, eta, spin, normal_force, a, b, shear_modulus, nu, 
     if normal_force <= 0.0 or a <= 0.0 or b <= 0.0:
         return 0.0, 0.0, 0.0
     c11, c22, c23, c33 = kalker_coefficients_nb(a / b, nu)
-    return _johnson_vermeulen_core(c11, c22, c23, c33, xi, eta, spin, normal_force, a, b,
-                                   shear_modulus, mu, correction, independent_wheel)
-
-
-@numba.njit(cache=True)
-def _shen_hedrick_elkins_core(c11, c22, c23, c33, xi, eta, spin, normal_force, a, b,
-                              shear_modulus, mu, correction, independent_wheel):
-    c11 *= correction
-    c22 *= correction
-    c23 *= correction
-    c33 *= correction
-    ab = a * b
-    sab = math.sqrt(ab)
-    ex = 0.0 if independent_wheel else c11 * xi
-    x, t = _saturate_jv(ex, c22 * eta + sab * c23 * spin, normal_force, a, b, shear_modulus, mu)
-    m = shear_modulus * ab * sab * (c23 * eta - sab * c33 * spin)
-    return x, t, m
+    return _saturated_core(c11, c22, c23, c33, xi, eta, spin, normal_force, a, b,
+                           shear_modulus, mu, correction, independent_wheel, False)
 
 
 @numba.njit(cache=True)
@@ -134,8 +122,8 @@ def _shen_hedrick_elkins_nb(xi, eta, spin, normal_force, a, b, shear_modulus, nu
     if normal_force <= 0.0 or a <= 0.0 or b <= 0.0:
         return 0.0, 0.0, 0.0
     c11, c22, c23, c33 = kalker_coefficients_nb(a / b, nu)
-    return _shen_hedrick_elkins_core(c11, c22, c23, c33, xi, eta, spin, normal_force, a, b,
-                                     shear_modulus, mu, correction, independent_wheel)
+    return _saturated_core(c11, c22, c23, c33, xi, eta, spin, normal_force, a, b,
+                           shear_modulus, mu, correction, independent_wheel, True)
 
 
 @numba.njit(cache=True)
@@ -493,12 +481,9 @@ def creep_forces_by_id_with_coefficients(law, c11, c22, c23, c33, xi, eta, spin,
         return 0.0, 0.0, 0.0
     if law == 1:
         return _kalker_linear_core(c11, c22, c23, c33, xi, eta, spin, n, a, b, g, corr, indep)
-    if law == 2:
-        return _johnson_vermeulen_core(c11, c22, c23, c33, xi, eta, spin, n, a, b, g, mu, corr,
-                                       indep)
-    if law == 3:
-        return _shen_hedrick_elkins_core(c11, c22, c23, c33, xi, eta, spin, n, a, b, g, mu,
-                                         corr, indep)
+    if law == 2 or law == 3:
+        return _saturated_core(c11, c22, c23, c33, xi, eta, spin, n, a, b, g, mu, corr, indep,
+                               law == 3)
     if law == 4:
         x, t, m = _fastsim_core(c11, c22, c23, xi, eta, spin, n, a, b, g, mu, 48, 44, 1.1,
                                 indep)

@@ -204,24 +204,20 @@ def available():
 _DESC_LEN = _HEADER + _SLOT * len(_ARRAYS)
 
 
-@intrinsic
-def _f64_ptr(typingctx, addr):
-    """An int64 address as a float64 pointer."""
-    sig = types.CPointer(types.float64)(types.int64)
+def _pointer_intrinsic(item):
+    """An intrinsic turning an int64 address into a pointer to ``item`` values."""
+    @intrinsic
+    def as_pointer(typingctx, addr):
+        sig = types.CPointer(item)(types.int64)
 
-    def codegen(context, builder, signature, args):
-        return builder.inttoptr(args[0], context.get_value_type(signature.return_type))
-    return sig, codegen
+        def codegen(context, builder, signature, args):
+            return builder.inttoptr(args[0], context.get_value_type(signature.return_type))
+        return sig, codegen
+    return as_pointer
 
 
-@intrinsic
-def _i64_ptr(typingctx, addr):
-    """An int64 address as an int64 pointer."""
-    sig = types.CPointer(types.int64)(types.int64)
-
-    def codegen(context, builder, signature, args):
-        return builder.inttoptr(args[0], context.get_value_type(signature.return_type))
-    return sig, codegen
+_f64_ptr = _pointer_intrinsic(types.float64)
+_i64_ptr = _pointer_intrinsic(types.int64)
 
 
 @numba.njit(cache=True, inline="always")

@@ -271,49 +271,42 @@ def integrate(system: NonlinearSystem, x0, t_end: float, *, method: str = "cvode
             def advance(tk):
                 res = solver.step(tk)
                 return res.success, str(res.message), res.y
-        t0 = _time.perf_counter()
-        try:
-            for k in range(1, n_out):
-                ok, msg, y = advance(times[k])
-                if not ok:
-                    status, message = "solver_failure", msg
-                    break
-                dw, dr = record(k, np.asarray(y, float).ravel())
-                k_done = k + 1
-                stop = _check_events(system, X[k], dw, dr, ev, state, dt)
-                if stop:
-                    status, message = stop
-                    break
-                bar(system.speed * times[k], total)
-        finally:
-            if direct:
-                stats = solver.stats()
-                solver.close()
     else:
         from scipy.integrate import solve_ivp
-        x = np.asarray(x0, float)
-        t0 = _time.perf_counter()
+        direct = False
+        current = {"t": 0.0, "x": np.asarray(x0, float)}
+
+        def advance(tk):
+            sol = solve_ivp(system.fun, (current["t"], tk), current["x"], method="LSODA",
+                            rtol=rtol, atol=atol, t_eval=[tk])
+            if sol.success:
+                current["t"], current["x"] = tk, sol.y[:, -1]
+            return sol.success, str(sol.message), current["x"]
+    t0 = _time.perf_counter()
+    try:
         for k in range(1, n_out):
-            sol = solve_ivp(system.fun, (times[k - 1], times[k]), x, method="LSODA",
-                            rtol=rtol, atol=atol, t_eval=[times[k]])
-            if not sol.success:
-                status, message = "solver_failure", sol.message
+            ok, msg, y = advance(times[k])
+            if not ok:
+                status, message = "solver_failure", msg
                 break
-            x = sol.y[:, -1]
-            dw, dr = record(k, x)
+            dw, dr = record(k, np.asarray(y, float).ravel())
             k_done = k + 1
             stop = _check_events(system, X[k], dw, dr, ev, state, dt)
             if stop:
                 status, message = stop
                 break
             bar(system.speed * times[k], total)
+    finally:
+        if direct:
+            stats = solver.stats()
+            solver.close()
     bar(system.speed * times[k_done - 1], total)
     bar.close()
     wall = _time.perf_counter() - t0
     s = slice(0, k_done)
     return dict(t=times[s], x=X[s], xdot=XD[s], wheel=W[s], rodal=R[s], status=status,
                 message=message, wall_s=wall, solver_stats=stats,
-                backend=("cvode-direct" if stats else method))
+                backend=("cvode-direct" if direct else method))
 
 
 def _use_direct(system, backend, jacobian):
