@@ -194,7 +194,8 @@ def integrate(system: NonlinearSystem, x0, t_end: float, *, method: str = "cvode
     dict with ``t`` (n_out,), ``x`` (n_out, n_states), ``wheel`` (n_out, N, 2, k),
     ``rodal`` (n_out, N, k), ``xdot`` (n_out, n_states), ``status`` ("completed" or a reason),
     ``message``, ``wall_s`` (wall time of the integration loop: a first run's compilation of
-    the direct backend's callbacks and of the output step is not counted), ``backend`` ("cvode-direct", "cvode" or "lsoda") and
+    the direct backend's callbacks and of the output step is not counted), ``backend``
+    ("cvode-direct", "cvode" or "lsoda") and
     ``solver_stats`` (CVODE's counters with the direct backend, else empty).
     """
     if method not in METHODS:

@@ -82,8 +82,8 @@ from ..track.alignment import angles_by_distance_into
 
 _ppoly_into = numba.njit(cache=True)(evaluate_ppoly_uniform_into)
 
-__all__ = ["rhs_core", "record_core", "nishimura_air_spring", "band_cholesky", "band_solve", "DIAG_WHEEL",
-           "DIAG_RODAL", "LAW_IDS"]   # LAW_IDS: the creep laws by number (raildyn.contact.creep)
+__all__ = ["rhs_core", "record_core", "nishimura_air_spring", "band_cholesky", "band_solve",
+           "DIAG_WHEEL", "DIAG_RODAL", "LAW_IDS"]   # LAW_IDS: the creep laws by number (raildyn.contact.creep)
 
 # Columns of the per-wheel diagnostics array (n_rodales, 2, len(DIAG_WHEEL)); wheel 0 left, 1 right.
 DIAG_WHEEL = ("Q", "Y", "N", "contact_angle", "xi", "eta", "spin", "X", "T", "M", "a", "b")
@@ -198,8 +198,9 @@ def _wheel_creep(N, wk, o, mode, law, fp, Estar, Gm, nu, mu, corr, solid):
 
     ``wk[o:o + 12]`` holds the wheel's γ, r, e, cos γs, sin γs, y_c, ξx, ξy, ξsp and the
     Hertz semi-axes a, b [m] of its contact at a normal force of 1 N (``o`` = 0 left wheel, 12
-    right), ``wk[24 + 4 o / 12:][:4]`` Kalker's C11, C22, C23, C33 at its a/b. ``mode`` 1 (Joly/Kalker, the linear model's
-    contact) uses the constant coefficients f11…f33 of ``fp`` and ignores N.
+    right), ``wk[24 + 4 o / 12:][:4]`` Kalker's C11, C22, C23, C33 at its a/b. ``mode`` 1
+    (Joly/Kalker, the linear model's contact) uses the constant coefficients f11…f33 of ``fp``
+    and ignores N.
     """
     xi = wk[o + 6]
     eta = wk[o + 7]
@@ -516,13 +517,15 @@ def _forces(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, track
         # normal forces: vertical and roll balance of the wheel forces N n + T t (eq. 5.19),
         #   Σ N_i cos γs_i + T_i sin γs_i = Rw,  Σ N_i m_i + T_i l_i = Rt,
         # m_i = y_c cos γs − r sin γs, l_i = y_c sin γs + r cos γs, with T_i = T_i(N_i) from the
-        # creep law (saturation μN, Hertz a, b ∝ N^(1/3)): Newton's method on (N_L, N_R) with
-        # dT/dN by a forward difference (or the warm start's) then secants, until the Newton
-        # correction is below 1e-14 of the load: a few hundred times the rounding of the
-        # residual, and far below the normal-force changes of the Jacobian's difference steps
-        # (1.5e-8 of a state), which the forces must resolve because no re-evaluation follows
-        # the last correction (a fixed-point iteration does not converge in flange contact,
-        # where T sin γ is as large as N cos γ)
+        # creep law (saturation μN, Hertz a, b ∝ N^(1/3)): Newton's method on (N_L, N_R) (a
+        # fixed-point iteration does not converge in flange contact, where T sin γ is as large
+        # as N cos γ), with the slopes dT/dN of a warm start (consecutive integrator calls, or
+        # the Jacobian's perturbed calls: no extra creep-law call when the start has already
+        # converged) or of a forward difference, then secants. It stops when the correction is
+        # below 1e-14 of the load — a few hundred times the rounding of the residual, and far
+        # below the normal-force changes of the Jacobian's difference steps (1.5e-8 of a
+        # state), which the forces must resolve — and returns the forces evaluated at that
+        # iterate (no re-evaluation after the last, negligible, correction)
         a11 = wk[3]
         a12 = wk[15]
         a21 = wk[5] * wk[3] - wk[1] * wk[4]
@@ -530,11 +533,6 @@ def _forces(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, track
         l1 = wk[5] * wk[4] + wk[1] * wk[3]
         l2 = wk[17] * wk[16] + wk[13] * wk[15]
         det = a11 * a22 - a12 * a21
-        # Newton's method on (N_L, N_R) with the slopes dT/dN of each wheel; a warm start
-        # (consecutive integrator calls, or the Jacobian's perturbed calls) also reuses the
-        # slopes of the call it starts from, so that no extra creep-law evaluation is needed
-        # when the start is already converged. The forces returned are those evaluated at the
-        # final iterate (no re-evaluation after the last, negligible, correction).
         have_slope = False
         dTL = 0.0
         dTR = 0.0

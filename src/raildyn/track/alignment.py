@@ -32,8 +32,8 @@ from scipy.special import fresnel
 from .spec import Track
 
 __all__ = ["Alignment", "build_alignment", "segment_index", "angles_by_distance",
-           "angles_by_distance_into", "jit_angles_by_distance", "curvature", "cross_level", "heading", "cant_angle",
-           "plan_position", "ANGLE_ROWS"]
+           "angles_by_distance_into", "jit_angles_by_distance", "curvature", "cross_level",
+           "heading", "cant_angle", "plan_position", "ANGLE_ROWS"]
 
 ANGLE_ROWS = ("curvature", "curvature_slope", "heading", "cant_angle", "cant_angle_slope",
               "cant_angle_curvature")
