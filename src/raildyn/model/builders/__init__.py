@@ -1,0 +1,128 @@
+"""Vehicle builders: a validated description → a :class:`~raildyn.model.topology.Topology` →
+the linear :class:`~raildyn.model.linear_model.Model` (``docs/architecture.md``).
+
+Every builder ends in :func:`model_from_topology`, which eliminates the constraints, makes the
+bodies' elements, finds the static wheel loads and builds the connections' elements from the
+element registry (:mod:`raildyn.model.kinds`). Vehicle kinds: :mod:`.talgo` (the thesis's
+articulated set of single-axle running gears).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...errors import ModelError
+from ..elements import Element
+from ..kinds import BuildContext, build_elements
+from ..linear_model import Model, finish_model
+from ..topology import BODY_DOFS, Reduction, Topology, eliminate
+
+__all__ = ["body_elements", "static_wheel_loads", "model_from_topology"]
+
+_DEFAULT_LOCAL = ("lateral", "vertical", "roll", "pitch", "yaw")
+_DEFAULT_MOTION = ("lateral", "bounce", "roll", "pitch", "yaw")
+
+
+def body_elements(red: Reduction, extra_stiffness: dict | None = None) -> list[Element]:
+    """One body element per body: its degrees of freedom that move with q (a degree of freedom
+    the track prescribes has a zero row in T: its inertia force goes into the rail), mass
+    diag(m, m, Ix, Iy, Iz), the gyroscopic coupling of its spinning wheels, and its track-input
+    map (T_r rows)."""
+    out = []
+    extra_stiffness = extra_stiffness or {}
+    for b in red.topology.bodies:
+        dofs = [d for d in BODY_DOFS if d in b.dofs and np.any(red.T[red.index[(b.name, d)]])]
+        if not dofs:
+            raise ModelError(f"body {b.name!r} does not move with any independent coordinate")
+        Tq, Tr = red.rows(b.name, dofs)
+        mass_of = {"y": b.mass, "z": b.mass, "roll": b.inertia[0], "pitch": b.inertia[1],
+                   "yaw": b.inertia[2]}
+        names = dict(zip(BODY_DOFS, b.local_names or _DEFAULT_LOCAL))
+        cats = dict(zip(BODY_DOFS, b.categories or
+                        tuple(f"{b.kind} {m}" for m in _DEFAULT_MOTION)))
+        gyro = None
+        if b.spin_inertia > 0.0 and "roll" in dofs and "yaw" in dofs:
+            # spinning wheels (angular momentum Iy V/r0 along y): −Iy (V/r0) ψ̇ in the roll
+            # equation, +Iy (V/r0) φ̇ in the yaw equation
+            gyro = np.zeros((len(dofs), len(dofs)))
+            i, k = dofs.index("roll"), dofs.index("yaw")
+            gyro[i, k] = -b.spin_inertia / b.wheel_radius
+            gyro[k, i] = b.spin_inertia / b.wheel_radius
+        out.append(Element(
+            name=b.name, kind="body", J=Tq, local=tuple(names[d] for d in dofs),
+            local_units=tuple("m" if d in ("y", "z") else "rad" for d in dofs),
+            categories=tuple(cats[d] for d in dofs),
+            mass=np.diag([mass_of[d] for d in dofs]), damping_times_speed=gyro,
+            stiffness=extra_stiffness.get(b.name), index=_body_index(b),
+            E=Tr if np.any(Tr) else None))
+    return out
+
+
+def _body_index(b) -> int:
+    tail = b.name.rsplit(" ", 1)[-1]
+    return int(tail) - 1 if tail.isdigit() else 0
+
+
+def static_wheel_loads(red: Reduction, elements, gravity: float) -> np.ndarray:
+    """Static vertical load on each station's wheels [N], the rails' reactions to gravity.
+
+    The bodies' weights act on their vertical degrees of freedom; the independent coordinates
+    settle where the suspension balances them (K q = Tᵀ F_g, contact left out), and the load
+    under station j is the generalised force conjugate to the level input there,
+    ``∂Π/∂r_level,j = Σ_e E_eᵀ k_e J_e q + Σ_bodies m g T_r[z, level_j]`` (Π the potential
+    energy; the rail holding a body up does the work of its level's displacement).
+    """
+    n, nr = red.T.shape[1], red.T_r.shape[1]
+    K = np.zeros((n, n))
+    for e in elements:
+        if e.stiffness is not None and e.mass is None:
+            K += e.J.T @ e.stiffness @ e.J
+        if e.series_stiffness is not None:
+            K += e.J.T @ np.diag(e.series_stiffness) @ e.J
+    F_b = np.zeros(red.T.shape[0])
+    for b in red.topology.bodies:
+        i = red.index.get((b.name, "z"))
+        if i is not None:
+            F_b[i] = -b.mass * gravity
+    # the vertical plane: coordinates that move some body vertically or in pitch (lateral and
+    # vertical decouple on straight track; solving there keeps the lateral elements out)
+    vert = [i for (b, d), i in red.index.items() if d in ("z", "pitch")]
+    cols = np.flatnonzero(np.any(red.T[vert] != 0.0, axis=0))
+    q = np.zeros(n)
+    try:
+        q[cols] = np.linalg.solve(K[np.ix_(cols, cols)], (red.T.T @ F_b)[cols])
+    except np.linalg.LinAlgError:
+        raise ModelError("the suspension does not hold every body up: its vertical stiffness "
+                         "is singular (a body without vertical support)") from None
+    dPi = -(red.T_r.T @ F_b)
+    for e in elements:
+        if e.stiffness is not None and e.mass is None and e.E is not None:
+            dPi += e.E.T @ (e.stiffness @ (e.J @ q))
+    loads = dPi[1::3].copy()
+    if np.any(loads <= 0.0):
+        bad = int(np.argmin(loads))
+        raise ModelError(f"running gear {bad + 1} carries {loads[bad]:.4g} N statically; every "
+                         "running gear must carry a load (check the suspension and masses)")
+    assert loads.shape == (nr // 3,)
+    return loads
+
+
+def model_from_topology(description, topology: Topology, *, contact, geometry,
+                        solid: tuple[bool, ...], gravity: float, notes=(),
+                        extra_stiffness: dict | None = None,
+                        element_order=None) -> Model:
+    """The linear model of a topology (the last step of every builder).
+
+    ``element_order(bodies, connections)`` may interleave body and connection elements
+    (the Talgo builder keeps the order of the thesis's assembly); by default bodies first."""
+    red = eliminate(topology, contact.e0)
+    bodies = body_elements(red, extra_stiffness)
+    ctx0 = BuildContext(red, contact, geometry, None, solid)
+    suspension = build_elements([c for c in topology.connections
+                                 if c.kind != "wheel_rail_contact"], ctx0)
+    loads = static_wheel_loads(red, bodies + suspension, gravity)
+    ctx = BuildContext(red, contact, geometry, loads, solid)
+    conns = build_elements(topology.connections, ctx)
+    elements = element_order(bodies, conns) if element_order else bodies + conns
+    return finish_model(description, red.names, elements, loads, geometry, notes=notes,
+                        reduction=red)
