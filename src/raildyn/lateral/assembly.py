@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..model.assembly import Model, finish_model
+from ..model.linear_model import Model, finish_model
 from ..model.elements import Element
 from .spec import LateralTrain
 

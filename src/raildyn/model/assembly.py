@@ -15,13 +15,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..contact.linear import JolyGeometry, joly_geometry, kalker_linear_wheelset
 from ..spec.train import Rig, Train
+from .builders.rig import assemble_rig
 from .builders.talgo import assemble_talgo
-from .coordinates import RigCoordinates, TrainCoordinates
-from .elements import Element
+from .coordinates import TrainCoordinates
 from .linear_model import MIN_SPEED, Model, check_speed, finish_model
-from .track_inputs import INPUT_CHANNELS, contact_inputs, track_rows
+from .track_inputs import INPUT_CHANNELS, track_rows
 
 __all__ = ["Model", "assemble", "axle_loads", "guidance_rows", "finish_model",
            "INPUT_CHANNELS", "track_rows", "check_speed", "MIN_SPEED"]
@@ -86,55 +85,8 @@ def pitch_rows(coords: TrainCoordinates, lengths: np.ndarray) -> np.ndarray:
 def assemble(description: Train | Rig) -> Model:
     """Assemble the model of a train or rig description."""
     if isinstance(description, Rig):
-        return _assemble_rig(description)
+        return assemble_rig(description)
     if not isinstance(description, Train):   # simplified lateral model, thesis §5.7
         from ..lateral.assembly import assemble_lateral
         return assemble_lateral(description)
     return assemble_talgo(description)
-
-
-def _wheelset_body(name: str, J: np.ndarray, mass: float, roll: float, yaw: float,
-                   spin: float, r0: float, index: int, who: str,
-                   E: np.ndarray | None = None) -> Element:
-    """Running-gear body with local (u, θ, ψ); the wheels spin at V/r0 about y.
-
-    The gyroscopic coupling of the spinning wheels (angular momentum Iy V/r0 along y) adds
-    −Iy (V/r0) ψ̇ to the roll equation and +Iy (V/r0) θ̇ to the yaw equation.
-    """
-    gyro = np.zeros((3, 3))
-    gyro[1, 2] = -spin / r0
-    gyro[2, 1] = spin / r0
-    return Element(name=name, kind="body", J=J, local=("u", "theta", "psi"),
-                   local_units=("m", "rad", "rad"),
-                   categories=(f"{who} lateral", f"{who} lateral", f"{who} yaw"),
-                   mass=np.diag([mass, roll, yaw]), damping_times_speed=gyro, index=index, E=E)
-
-
-def _contact_element(name: str, J: np.ndarray, description, load: float,
-                     geometry: JolyGeometry, solid: bool, index: int,
-                     inputs: dict | None = None) -> Element:
-    c = description.contact
-    K, DV = kalker_linear_wheelset(geometry, c.e0, c.r0, c.gamma0,
-                                   c.f11 if solid else 0.0, c.f22, c.f23, c.f33, load)
-    return Element(name=name, kind="contact", J=J, local=("u", "psi"), local_units=("m", "rad"),
-                   stiffness=K, damping_over_speed=DV, index=index, **(inputs or {}))
-
-
-def _assemble_rig(rig: Rig) -> Model:
-    c = rig.contact
-    geo = joly_geometry(c.gamma0, c.e0, c.r0, c.rho_wheel, c.rho_rail)
-    J_body = np.array([[1.0, 0.0], [geo.roll_slope, 0.0], [0.0, 1.0]])
-    tr = track_rows(0, 1, geo, c.e0, c.r0)
-    elements = [
-        _wheelset_body("wheelset", J_body, rig.mass, rig.roll_inertia, rig.yaw_inertia,
-                       rig.spin_inertia, c.r0, 0, "wheelset",
-                       E=np.array([np.zeros(3), tr["theta"], np.zeros(3)])),
-        _contact_element("wheel-rail contact", np.eye(2), rig, rig.axle_load, geo,
-                         rig.wheels == "solid", 0, contact_inputs(tr, rig.axle_load)),
-        Element(name="rig springs", kind="rig", J=np.eye(2), local=("u", "psi"),
-                local_units=("m", "rad"),
-                stiffness=np.diag([rig.lateral_stiffness, rig.yaw_stiffness]),
-                damping=np.diag([rig.lateral_damping, rig.yaw_damping])),
-    ]
-    return finish_model(rig, tuple(RigCoordinates().names()), elements,
-                   np.array([rig.axle_load]), geo, is_rig=True)

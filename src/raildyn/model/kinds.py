@@ -344,3 +344,23 @@ def _contact(c: Connection, ctx: BuildContext) -> list[Element]:
     return [Element(name=c.name, kind="contact", J=Jq, local=("u", "psi"),
                     local_units=("m", "rad"), stiffness=K, damping_over_speed=DV, index=j,
                     **contact_inputs(rows, load))]
+
+
+@register("frame_restraint",
+          "a body held to a fixed frame (a test rig's) by a lateral and a yaw spring–damper; "
+          "the frame does not follow the track's irregularities",
+          {"lateral_stiffness": Field("float", "N/m", "lateral stiffness", **_nonneg),
+           "lateral_damping": Field("float", "N*s/m", "lateral damping", **_nonneg),
+           "yaw_stiffness": Field("float", "N*m/rad", "yaw stiffness", **_nonneg),
+           "yaw_damping": Field("float", "N*m*s/rad", "yaw damping", **_nonneg)},
+          law="linear")
+def _frame_restraint(c: Connection, ctx: BuildContext) -> list[Element]:
+    red = ctx.reduction
+    Ja, _ = red.marker_rows(c.body_a, c.marker_a)
+    Jr, _ = red.rotation_rows(c.body_a)
+    p = c.params
+    return [Element(name=c.name, kind="rig", J=np.array([Ja[1], Jr[2]]),
+                    local=("u", "psi"), local_units=("m", "rad"),
+                    stiffness=np.diag([p["lateral_stiffness"], p["yaw_stiffness"]]),
+                    damping=np.diag([p["lateral_damping"], p["yaw_damping"]]),
+                    index=c.station or 0)]

@@ -46,7 +46,7 @@ import scipy.sparse.linalg
 from ..errors import InputError, ModelError
 
 __all__ = ["BODY_DOFS", "Marker", "Body", "Connection", "Constraint", "Coordinate",
-           "Topology", "Reduction", "eliminate", "cant_row", "point_terms", "TRACK"]
+           "Topology", "Reduction", "eliminate", "cant_row", "point_terms", "TRACK", "FRAME"]
 
 #: Degrees of freedom of a body's reference point, in this order everywhere.
 BODY_DOFS = ("y", "z", "roll", "pitch", "yaw")
@@ -54,6 +54,8 @@ _DOF = {d: i for i, d in enumerate(BODY_DOFS)}
 
 #: Name standing for the track (the ground that moves with the irregularities) in a connection.
 TRACK = "track"
+#: Name standing for a fixed frame (a test rig's; it does not follow the track).
+FRAME = "frame"
 
 
 @dataclass(frozen=True)
@@ -136,7 +138,8 @@ class Body:
 @dataclass(frozen=True)
 class Connection:
     """A force element between marker ``marker_a`` of ``body_a`` and ``marker_b`` of ``body_b``
-    (``body_b = "track"``: anchored to the track under ``station``).
+    (``body_b = "track"``: anchored to the track under ``station``; ``"frame"``: to a fixed
+    frame).
 
     ``kind`` names an element kind of :mod:`raildyn.model.kinds`; ``params`` are its validated
     parameters (SI units); ``path`` is where it was described (for error messages).
@@ -227,7 +230,7 @@ class Topology:
             a = self.body(c.body_a, f"{path}.body_a")
             if c.marker_a:          # "" for elements of the body itself (wheel-rail contact)
                 a.marker(c.marker_a)
-            if c.body_b == TRACK:
+            if c.body_b in (TRACK, FRAME):
                 continue
             if c.body_b == c.body_a:
                 raise InputError(path, f"connects body {c.body_a!r} to itself; an element "

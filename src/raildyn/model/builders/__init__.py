@@ -108,21 +108,24 @@ def static_wheel_loads(red: Reduction, elements, gravity: float) -> np.ndarray:
 
 
 def model_from_topology(description, topology: Topology, *, contact, geometry,
-                        solid: tuple[bool, ...], gravity: float, notes=(),
+                        solid: tuple[bool, ...], gravity: float | None, notes=(),
                         extra_stiffness: dict | None = None,
-                        element_order=None) -> Model:
+                        element_order=None, loads=None, is_rig: bool = False) -> Model:
     """The linear model of a topology (the last step of every builder).
 
     ``element_order(bodies, connections)`` may interleave body and connection elements
-    (the Talgo builder keeps the order of the thesis's assembly); by default bodies first."""
+    (the Talgo builder keeps the order of the thesis's assembly); by default bodies first.
+    ``loads`` [N] per station replaces the static solution where the description prescribes
+    them (the rig's axle load)."""
     red = eliminate(topology, contact.e0)
     bodies = body_elements(red, extra_stiffness)
     ctx0 = BuildContext(red, contact, geometry, None, solid)
     suspension = build_elements([c for c in topology.connections
                                  if c.kind != "wheel_rail_contact"], ctx0)
-    loads = static_wheel_loads(red, bodies + suspension, gravity)
+    loads = (np.asarray(loads, float) if loads is not None
+             else static_wheel_loads(red, bodies + suspension, gravity))
     ctx = BuildContext(red, contact, geometry, loads, solid)
     conns = build_elements(topology.connections, ctx)
     elements = element_order(bodies, conns) if element_order else bodies + conns
-    return finish_model(description, red.names, elements, loads, geometry, notes=notes,
-                        reduction=red)
+    return finish_model(description, red.names, elements, loads, geometry, is_rig=is_rig,
+                        notes=notes, reduction=red)

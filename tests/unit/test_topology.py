@@ -1,0 +1,111 @@
+"""The topology layer alone: marker kinematics, constraint elimination, element kinds, errors."""
+
+import numpy as np
+import pytest
+
+from raildyn.errors import InputError, ModelError
+from raildyn.model.kinds import KINDS, BuildContext, build_elements, check_params
+from raildyn.model.topology import (Body, Connection, Constraint, Coordinate, Marker, Topology,
+                                    eliminate)
+
+
+def _own(body, dofs=("y", "z", "roll", "pitch", "yaw")):
+    return [Coordinate(f"{body}.{d}", (((body, d), 1.0),), "m" if d in "yz" else "rad")
+            for d in dofs]
+
+
+def _two_bodies(connections=(), constraints=(), coordinates=None):
+    a = Body("a", "carbody", 1000.0, (100.0, 200.0, 300.0),
+             markers=(Marker("p", 2.0, 0.5, -0.3), Marker("q", -2.0, 0.0, 0.0)))
+    b = Body("b", "bogie", 500.0, (50.0, 60.0, 70.0),
+             markers=(Marker("p", 0.0, 0.5, 0.4), Marker("q", 0.0, 0.0, 0.0)))
+    coords = coordinates if coordinates is not None else _own("a") + _own("b")
+    return Topology((a, b), tuple(connections), tuple(constraints), tuple(coords), 1)
+
+
+def test_marker_rows_are_the_small_rotation_of_the_body():
+    """d = (0, y, z) + θ × p for θ = (φ, χ, ψ): checked against the cross product."""
+    red = eliminate(_two_bodies(), 0.75)
+    rng = np.random.default_rng(1)
+    q = rng.normal(size=len(red.names))
+    y, z, phi, chi, psi = q[:5]
+    J, _ = red.marker_rows("a", "p")
+    p = np.array([2.0, 0.5, -0.3])
+    expected = np.array([0.0, y, z]) + np.cross([phi, chi, psi], p)
+    np.testing.assert_allclose(J @ q, expected, rtol=1e-14)
+
+
+def test_spring_between_markers_gives_the_textbook_stiffness():
+    """A vertical spring k at lateral offset c on body a (to the ground-held body b): bounce k,
+    roll k c², coupling k c; lateral spring at height h: lateral k, roll k h², coupling −k h."""
+    k = 1.0e6
+    c = Connection("s", "spring_damper", "a", "p", "b", "p",
+                   params=check_params("spring_damper", {"kz": k, "ky": k}, "s"))
+    topo = _two_bodies([c])
+    red = eliminate(topo, 0.75)
+    (e,) = build_elements(topo.connections, BuildContext(red))
+    K = e.project(e.stiffness)
+    i = {n: j for j, n in enumerate(red.names)}
+    assert K[i["a.z"], i["a.z"]] == pytest.approx(k)
+    assert K[i["a.roll"], i["a.roll"]] == pytest.approx(k * 0.5 ** 2 + k * 0.3 ** 2)
+    assert K[i["a.z"], i["a.roll"]] == pytest.approx(k * 0.5)
+    assert K[i["a.y"], i["a.roll"]] == pytest.approx(k * 0.3)     # d_y = y − φ p_z, p_z = −0.3
+    assert K[i["a.z"], i["b.z"]] == pytest.approx(-k)
+    assert K[i["a.pitch"], i["a.pitch"]] == pytest.approx(k * 2.0 ** 2)
+
+
+def test_spherical_joint_eliminates_one_bodys_point():
+    """Body b's y, z expressed by body a's point p: the joint makes them one."""
+    a_p_y = (("a", "y"), 1.0), (("a", "yaw"), 2.0), (("a", "roll"), 0.3)
+    joint = Constraint("joint y", a_p_y + ((("b", "y"), -1.0),))
+    coords = _own("a") + _own("b", ("z", "roll", "pitch", "yaw"))
+    red = eliminate(_two_bodies(constraints=[joint], coordinates=coords), 0.75)
+    row = red.T[red.index[("b", "y")]]
+    names = list(red.names)
+    assert row[names.index("a.y")] == 1.0
+    assert row[names.index("a.yaw")] == pytest.approx(2.0)
+    assert row[names.index("a.roll")] == pytest.approx(0.3)
+
+
+def test_undetermined_motion_is_named():
+    coords = _own("a") + _own("b", ("z", "roll", "pitch", "yaw")) + [
+        Coordinate("dup", ((("a", "y"), 2.0),))]
+    with pytest.raises(ModelError, match=r"b\.y"):
+        eliminate(_two_bodies(coordinates=coords), 0.75)
+
+
+def test_count_mismatch_is_refused():
+    with pytest.raises(ModelError, match="must add up"):
+        eliminate(_two_bodies(coordinates=_own("a")), 0.75)
+
+
+@pytest.mark.parametrize("conn, match", [
+    (Connection("s", "spring_damper", "a", "p", "a", "q"), "to itself"),
+    (Connection("s", "spring_damper", "x", "p", "b", "p"), "no body 'x'"),
+    (Connection("s", "spring_damper", "a", "nowhere", "b", "p"), "no marker 'nowhere'"),
+])
+def test_bad_connections_name_the_problem(conn, match):
+    with pytest.raises(InputError, match=match):
+        eliminate(_two_bodies([conn]), 0.75)
+
+
+def test_kind_parameters_are_validated_with_their_fields():
+    with pytest.raises(InputError, match=r"s\.clearance.*-0\.001"):
+        check_params("bump_stop", {"clearance": -1e-3, "stiffness": 1e6}, "s")
+    with pytest.raises(InputError, match="unknown parameter"):
+        check_params("spring_damper", {"kq": 1.0}, "s")
+    with pytest.raises(InputError, match="expected one of"):
+        check_params("no_such_kind", {}, "s")
+    for kind in KINDS.values():     # every kind documents its law and its fields' units
+        assert kind.doc and kind.law
+        for f in kind.fields.values():
+            assert f.doc
+
+
+def test_bump_stop_inside_clearance_adds_nothing_linear_and_stiffness_at_zero_clearance():
+    for clearance, expected in ((0.02, 0), (0.0, 1)):
+        c = Connection("stop", "bump_stop", "a", "q", "b", "q", params=check_params(
+            "bump_stop", {"clearance": clearance, "stiffness": 2e6}, "stop"))
+        topo = _two_bodies([c])
+        assert len(build_elements(topo.connections, BuildContext(eliminate(topo, 0.75)))) \
+            == expected
