@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test venv bench browser clean
+.PHONY: demo test venv bench browser gl-libs clean
 
 $(STAMP): pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
@@ -27,7 +27,16 @@ browser:
 	  else echo "note: no Chromium and no root: the HTML report browser test will be skipped"; fi; \
 	fi
 
-test: $(STAMP) browser
+# Exudyn (the multibody peer check, tests/peer) links libGL and libX11 even when run headless.
+gl-libs:
+	@if ! ldconfig -p 2>/dev/null | grep -q 'libGL\.so\.1'; then \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+	    echo "installing libGL/libX11 for Exudyn (apt-get)"; \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libgl1 libx11-6 >/dev/null; \
+	  else echo "note: no libGL.so.1 and no root: tests/peer cannot import exudyn"; fi; \
+	fi
+
+test: $(STAMP) browser gl-libs
 	MPLBACKEND=Agg $(BIN)/python -m pytest
 
 bench: $(STAMP)
