@@ -50,6 +50,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, fields
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 DOF_NAMES = ("x", "y", "z", "roll", "pitch", "yaw")
 
@@ -109,20 +110,40 @@ class ModeShapes:
         Number of modes excluded as rigid-body (zero-frequency) modes.
     zero_frequencies_hz : numpy.ndarray
         Their frequencies [Hz] (numerical noise), for the record.
+    mass_diagonal : numpy.ndarray, shape (6 * n_bodies,)
+        Diagonal of the mass matrix by row (m, m, m, Ixx, Iyy, Izz of each body)
+        [kg, kg m^2]; the mass matrix is diagonal in these coordinates.
     """
 
     vectors: np.ndarray
     dof_labels: tuple[tuple[str, str], ...]
     n_zero_modes: int
     zero_frequencies_hz: np.ndarray
+    mass_diagonal: np.ndarray
 
     def row(self, body: str, dof: str) -> int:
         """Row of ``vectors`` holding DOF ``dof`` of body ``body``."""
         return self.dof_labels.index((body, dof))
 
+    def energy_fractions(self, mode: int) -> np.ndarray:
+        """Share of each row in the kinetic energy of ``mode``: M_ii v_i^2 / (v^T M v)."""
+        e = self.mass_diagonal * self.vectors[:, mode] ** 2
+        return e / e.sum()
+
     def dominant(self, mode: int) -> tuple[str, str]:
-        """(body, dof) of the largest entry |v| of ``mode`` (m and rad mixed: a label only)."""
-        return self.dof_labels[int(np.argmax(np.abs(self.vectors[:, mode])))]
+        """(body, dof) holding the largest share of the kinetic energy of ``mode``."""
+        return self.dof_labels[int(np.argmax(self.energy_fractions(mode)))]
+
+
+def mac(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Modal assurance criterion between the columns of ``a`` and ``b``.
+
+    MAC_ij = (a_i . b_j)^2 / ((a_i . a_i)(b_j . b_j)), 1 for parallel shapes, 0 for
+    orthogonal ones (Allemang, "The modal assurance criterion", 2003).
+    """
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    return (a.T @ b) ** 2 / np.outer((a * a).sum(0), (b * b).sum(0))
 
 
 def _vec3(value, what: str) -> np.ndarray:
@@ -289,8 +310,9 @@ def exudyn_modes(bodies: Iterable, springs: Iterable = (), joints: Iterable = ()
     """Undamped natural frequencies of a neutral description, computed by Exudyn.
 
     The linearisation is about the reference configuration (or, with ``gravity``, about the
-    static equilibrium under gravity, with the geometric stiffness of the preloaded force
-    elements that Exudyn's ODE2 Jacobian holds). Constraints (held DOFs, spherical joints)
+    static equilibrium under gravity, with the geometric stiffness of the preloaded springs
+    that Exudyn's ODE2 Jacobian holds; not with joints, whose reaction geometric stiffness
+    it omits: NotImplementedError). Constraints (held DOFs, spherical joints)
     are eliminated by Exudyn's null-space projection of the constraint Jacobian, so the
     problem solved is (N^T K N) w = omega^2 (N^T M N) w, v = N w.
 
@@ -300,6 +322,7 @@ def exudyn_modes(bodies: Iterable, springs: Iterable = (), joints: Iterable = ()
         Neutral description (see the module docstring for fields and units).
     gravity : float
         Gravity [m/s^2] along -z; 0 (default) as in raildyn's linear suspension modes.
+        Nonzero only without joints.
     zero_mode_hz : float
         Frequencies below this [Hz] are rigid-body modes and are excluded.
 
@@ -317,9 +340,10 @@ def exudyn_modes(bodies: Iterable, springs: Iterable = (), joints: Iterable = ()
     """
     _, mbs, node_of, body_list = build_exudyn_model(bodies, springs, joints, gravity)
     n_ae = mbs.systemData.AEsize()
-    eigvals, eigvecs = mbs.ComputeODE2Eigenvalues(
-        useAbsoluteValues=False, ignoreAlgebraicEquations=False, autoAssemble=False,
-        singularValuesTolerance=1e-10 if n_ae else 1e-12)
+    with threadpool_limits(1):   # small dense matrices: threads only contend
+        eigvals, eigvecs = mbs.ComputeODE2Eigenvalues(
+            useAbsoluteValues=False, ignoreAlgebraicEquations=False, autoAssemble=False,
+            singularValuesTolerance=1e-10 if n_ae else 1e-12)
     eigvals = np.asarray(eigvals, dtype=float)
     eigvecs = np.asarray(eigvecs, dtype=float)
     zero_w2 = (2 * np.pi * zero_mode_hz) ** 2
@@ -339,4 +363,39 @@ def exudyn_modes(bodies: Iterable, springs: Iterable = (), joints: Iterable = ()
     zero_f = np.sqrt(np.abs(eigvals[~keep])) / (2 * np.pi)
     return freqs[order], ModeShapes(vectors=vectors, dof_labels=tuple(labels),
                                     n_zero_modes=int((~keep).sum()),
-                                    zero_frequencies_hz=zero_f)
+                                    zero_frequencies_hz=zero_f,
+                                    mass_diagonal=mass_diagonal(body_list))
+
+
+def mass_diagonal(bodies: Sequence[Body]) -> np.ndarray:
+    """(m, m, m, Ixx, Iyy, Izz) of each body in turn [kg, kg m^2]."""
+    return np.concatenate([[b.mass] * 3 + list(b.inertia) for b in bodies]).astype(float)
+
+
+def exudyn_damped_eigenvalues(bodies: Iterable, springs: Iterable = (),
+                              joints: Iterable = (), zero_mode_hz: float = ZERO_MODE_HZ
+                              ) -> np.ndarray:
+    """Complex eigenvalues lambda [1/s] of the damped system, computed by Exudyn.
+
+    Exudyn writes M q'' + D q' + K q = 0 (projected into the constraint null space) as a
+    first-order system and solves it densely; the eigenvalues come in conjugate pairs
+    lambda = -zeta omega +- i omega sqrt(1 - zeta^2).
+
+    Returns
+    -------
+    numpy.ndarray of complex
+        One eigenvalue per oscillatory or overdamped pair with Im >= 0, those with
+        |lambda| below 2 pi ``zero_mode_hz`` excluded, sorted by |lambda|. Natural frequency
+        |lambda| / (2 pi) [Hz], damping ratio -Re(lambda) / |lambda|.
+    """
+    _, mbs, _, _ = build_exudyn_model(bodies, springs, joints, 0.0)
+    with threadpool_limits(1):
+        eigvals, _ = mbs.ComputeODE2Eigenvalues(
+            computeComplexEigenvalues=True, useAbsoluteValues=False,
+            ignoreAlgebraicEquations=False, autoAssemble=False,
+            singularValuesTolerance=1e-10 if mbs.systemData.AEsize() else 1e-12)
+    lam = np.asarray(eigvals, dtype=complex)
+    lam = lam[(np.abs(lam) >= 2 * np.pi * zero_mode_hz)]
+    # keep one of each conjugate pair; an overdamped pair is two real roots: keep both
+    lam = lam[(lam.imag > 0) | (np.abs(lam.imag) <= 1e-12 * np.abs(lam))]
+    return lam[np.argsort(np.abs(lam))]

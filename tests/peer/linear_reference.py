@@ -24,6 +24,7 @@ from collections.abc import Iterable
 
 import numpy as np
 import scipy.linalg
+from threadpoolctl import threadpool_limits
 
 from tests.peer.exudyn_model import (DOF_NAMES, ZERO_MODE_HZ, Body, Joint, ModeShapes, Spring,
                                      _coerce)
@@ -93,10 +94,33 @@ def reference_modes(bodies: Iterable, springs: Iterable = (), joints: Iterable =
     mass, stiff, _, constraints, labels = linear_matrices(bodies, springs, joints)
     basis = (scipy.linalg.null_space(constraints) if constraints.size
              else np.eye(mass.shape[0]))
-    w2, vec = scipy.linalg.eigh(basis.T @ stiff @ basis, basis.T @ mass @ basis)
+    with threadpool_limits(1):
+        w2, vec = scipy.linalg.eigh(basis.T @ stiff @ basis, basis.T @ mass @ basis)
     zero_w2 = (2 * np.pi * zero_mode_hz) ** 2
     keep = w2 >= zero_w2
     return (np.sqrt(w2[keep]) / (2 * np.pi),
             ModeShapes(vectors=basis @ vec[:, keep], dof_labels=labels,
                        n_zero_modes=int((~keep).sum()),
-                       zero_frequencies_hz=np.sqrt(np.abs(w2[~keep])) / (2 * np.pi)))
+                       zero_frequencies_hz=np.sqrt(np.abs(w2[~keep])) / (2 * np.pi),
+                       mass_diagonal=np.diag(mass).copy()))
+
+
+def reference_damped_eigenvalues(bodies: Iterable, springs: Iterable = (),
+                                 joints: Iterable = (), zero_mode_hz: float = ZERO_MODE_HZ
+                                 ) -> np.ndarray:
+    """Complex eigenvalues [1/s] of N^T (M s^2 + C s + K) N, as ``exudyn_damped_eigenvalues``.
+
+    State x = (w, w'): x' = [[0, I], [-M_r^-1 K_r, -M_r^-1 C_r]] x.
+    """
+    mass, stiff, damp, constraints, _ = linear_matrices(bodies, springs, joints)
+    basis = (scipy.linalg.null_space(constraints) if constraints.size
+             else np.eye(mass.shape[0]))
+    m_r, k_r, c_r = (basis.T @ a @ basis for a in (mass, stiff, damp))
+    n = m_r.shape[0]
+    with threadpool_limits(1):
+        state = np.block([[np.zeros((n, n)), np.eye(n)],
+                          [-np.linalg.solve(m_r, k_r), -np.linalg.solve(m_r, c_r)]])
+        lam = scipy.linalg.eigvals(state)
+    lam = lam[np.abs(lam) >= 2 * np.pi * zero_mode_hz]
+    lam = lam[(lam.imag > 0) | (np.abs(lam.imag) <= 1e-12 * np.abs(lam))]
+    return lam[np.argsort(np.abs(lam))]

@@ -11,8 +11,9 @@ import pytest
 
 pytest.importorskip("exudyn")
 
-from tests.peer.exudyn_model import Body, Joint, Spring, exudyn_modes  # noqa: E402
-from tests.peer.linear_reference import reference_modes  # noqa: E402
+from tests.peer.exudyn_model import (Body, Joint, Spring, exudyn_damped_eigenvalues,
+                                     exudyn_modes, mac)
+from tests.peer.linear_reference import reference_modes
 
 RTOL = 1e-6
 TWO_PI = 2.0 * np.pi
@@ -32,11 +33,6 @@ def four_springs(k_y: float = 0.0) -> list[Spring]:
     return [Spring(f"s{i:+d}{j:+d}", "car", (i * HALF_L, j * HALF_C, SPRING_Z), None,
                    (i * HALF_L, j * HALF_C, SPRING_Z), (0.0, k_y, K_Z))
             for i in (-1, 1) for j in (-1, 1)]
-
-
-def mac(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Modal assurance criterion matrix between the columns of a and b."""
-    return (a.T @ b) ** 2 / np.outer((a * a).sum(0), (b * b).sum(0))
 
 
 def test_body_on_four_vertical_springs_bounce_roll_pitch():
@@ -98,6 +94,40 @@ def test_gravity_roll_of_a_body_above_its_springs():
         k_roll = 4 * K_Z * HALF_C**2 + 4 * k_y * h**2 - MASS * gravity * h
         assert freqs == pytest.approx(np.sort([np.sqrt(k_roll / INERTIA[0]),
                                                np.sqrt(4 * K_Z / MASS)]) / TWO_PI, rel=RTOL)
+
+
+def test_rotational_springs_to_ground_and_between_bodies():
+    """Roll and yaw on rotational springs only: sqrt(k_roll/Ixx), sqrt(k_yaw/Izz); two bodies
+    coupled by a torsion spring k_t in roll, one held: sqrt(k_t/Ixx) of the other."""
+    held = frozenset({"x", "y", "z", "pitch"})
+    k_roll, k_yaw = 2.0e6, 5.0e6
+    body = Body("car", MASS, INERTIA, COM, held)
+    spring = Spring("bar", "car", COM, None, COM, (0.0, 0.0, 0.0),
+                    rotational_stiffness=(k_roll, 0.0, k_yaw))
+    freqs, _ = exudyn_modes([body], [spring])
+    assert freqs == pytest.approx(np.sort([np.sqrt(k_roll / INERTIA[0]),
+                                           np.sqrt(k_yaw / INERTIA[2])]) / TWO_PI, rel=RTOL)
+    all_but_roll = frozenset({"x", "y", "z", "pitch", "yaw"})
+    frame = Body("frame", 2615.0, (1722.0, 1476.0, 3067.0), (9.5, 0.0, 0.6),
+                 all_but_roll | {"roll"})
+    pair = [frame, Body("car", MASS, INERTIA, COM, all_but_roll)]
+    torsion = Spring("antiroll", "frame", (9.5, 0.0, 0.9), "car", (9.5, 0.0, 0.9),
+                     (0.0, 0.0, 0.0), rotational_stiffness=(k_roll, 0.0, 0.0))
+    freqs, _ = exudyn_modes(pair, [torsion])
+    assert freqs == pytest.approx([np.sqrt(k_roll / INERTIA[0]) / TWO_PI], rel=RTOL)
+
+
+def test_damped_bounce():
+    """Bounce with four dampers c: lambda = -zeta w + i w sqrt(1 - zeta^2),
+    w^2 = 4k/m, zeta = 4c / (2 sqrt(4 k m))."""
+    c = 20e3
+    body = Body("car", MASS, INERTIA, COM, frozenset({"x", "y", "roll", "pitch", "yaw"}))
+    springs = [Spring(s.name, "car", s.point_a, None, s.point_b, s.stiffness,
+                      damping=(0.0, 0.0, c)) for s in four_springs()]
+    lam = exudyn_damped_eigenvalues([body], springs)
+    w = np.sqrt(4 * K_Z / MASS)
+    zeta = 4 * c / (2 * np.sqrt(4 * K_Z * MASS))
+    assert lam == pytest.approx([complex(-zeta * w, w * np.sqrt(1 - zeta**2))], rel=RTOL)
 
 
 def test_two_masses_in_series():
