@@ -146,6 +146,25 @@ def mac(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return (a.T @ b) ** 2 / np.outer((a * a).sum(0), (b * b).sum(0))
 
 
+def pair_modes(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Pair the columns of ``a`` with those of ``b`` (same rows) by the largest total MAC.
+
+    A one-to-one assignment (scipy.optimize.linear_sum_assignment on -MAC), so that two
+    nearly equal frequencies (front and rear bogie, say) are matched by shape, not by order.
+
+    Returns
+    -------
+    (numpy.ndarray, numpy.ndarray)
+        For each column i of ``a`` (as many as min of the two), the column of ``b`` it pairs
+        with and that pair's MAC.
+    """
+    from scipy.optimize import linear_sum_assignment
+
+    m = mac(a, b)
+    rows, cols = linear_sum_assignment(-m)
+    return cols[np.argsort(rows)], m[rows, cols][np.argsort(rows)]
+
+
 def _vec3(value, what: str) -> np.ndarray:
     arr = np.asarray(value, dtype=float)
     if arr.shape != (3,) or not np.all(np.isfinite(arr)):

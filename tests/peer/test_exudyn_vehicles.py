@@ -12,7 +12,7 @@ import pytest
 pytest.importorskip("exudyn")
 
 from tests.peer.exudyn_model import (Body, Joint, Spring, exudyn_damped_eigenvalues,
-                                     exudyn_modes, mac)
+                                     exudyn_modes, mac, pair_modes)
 from tests.peer.linear_reference import (linear_matrices, reference_damped_eigenvalues,
                                          reference_modes)
 
@@ -96,6 +96,13 @@ def jakobs_set(n_cars: int = 3, length: float = 18.7):
     return bodies, springs, joints
 
 
+def separated(freqs: np.ndarray, gap: float = 1e-3) -> np.ndarray:
+    """Modes whose sorted neighbours are more than ``gap`` (relative) away: the others sit in
+    a (near-)degenerate cluster, e.g. identical bogies' pitch, where any basis is a mode."""
+    wide = np.diff(freqs) > gap * freqs[1:]
+    return np.r_[True, wide] & np.r_[wide, True]
+
+
 @pytest.mark.parametrize("build, n_bodies", [(conventional_car, 7), (jakobs_set, 15)],
                          ids=["conventional", "jakobs3"])
 def test_vehicle_modes_equal_the_hand_built_linear_model(build, n_bodies):
@@ -113,9 +120,7 @@ def test_vehicle_modes_equal_the_hand_built_linear_model(build, n_bodies):
     low = freqs < 20.0
     assert 6 <= low.sum() < len(freqs)
     macs = mac(modes.vectors[:, low], ref_modes.vectors[:, low])
-    separated = np.r_[True, np.diff(freqs[low]) > 1e-3 * freqs[low][1:]] & \
-        np.r_[np.diff(freqs[low]) > 1e-3 * freqs[low][:-1], True]
-    assert np.diag(macs)[separated] == pytest.approx(1.0, abs=1e-6)
+    assert np.diag(macs)[separated(freqs[low])] == pytest.approx(1.0, abs=1e-6)
 
 
 def test_articulation_holds_in_every_jakobs_mode():
@@ -144,3 +149,19 @@ def test_vehicle_damped_eigenvalues_equal_the_hand_built_linear_model(build):
     dist = np.abs(lam[:, None] - ref[None, :])
     rows, cols = linear_sum_assignment(dist)
     assert np.all(dist[rows, cols] <= RTOL * np.abs(ref[cols]))
+
+
+def test_modes_are_paired_by_shape_not_by_order():
+    """Shuffled reference modes are paired back to Exudyn's by shape: every separated mode
+    to its own (MAC ~ 1, same frequency), a degenerate cluster's members among themselves."""
+    bodies, springs, joints = jakobs_set()
+    freqs, modes = exudyn_modes(bodies, springs, joints)
+    ref_freqs, ref_modes = reference_modes(bodies, springs, joints)
+    shuffle = np.random.default_rng(7).permutation(len(ref_freqs))
+    partner, macs = pair_modes(modes.vectors, ref_modes.vectors[:, shuffle])
+    paired = ref_freqs[shuffle][partner]
+    alone = separated(freqs)
+    assert 10 < alone.sum() < len(freqs)
+    assert macs[alone] == pytest.approx(1.0, abs=1e-6)
+    assert paired[alone] == pytest.approx(freqs[alone], rel=RTOL)
+    assert paired == pytest.approx(freqs, rel=1e-3)
