@@ -20,9 +20,9 @@ rotational_stiffness=(0, 0, 0), rotational_damping=(0, 0, 0))``
     axes, acting on the relative displacement of the two ends; ``rotational_stiffness`` =
     (k_roll, k_pitch, k_yaw) [N m/rad] and ``rotational_damping`` [N m s/rad] act on the
     relative rotation of the two bodies about the global axes.
-``Joint(name, body_a, body_b, point)``
+``Joint(name, body_a, body_b, point, axes=("x", "y", "z"))``
     spherical joint: the material points of ``body_a`` and ``body_b`` (None = ground) at the
-    global ``point`` (x, y, z) [m] stay together; relative rotations are free.
+    global ``point`` (x, y, z) [m] stay together along ``axes``; relative rotations are free.
 
 Each item may also be given as a mapping with the same keys.
 
@@ -86,12 +86,15 @@ class Spring:
 
 @dataclass(frozen=True)
 class Joint:
-    """Spherical joint at a global point between two bodies (``body_b`` None = ground)."""
+    """Spherical joint at a global point between two bodies (``body_b`` None = ground);
+    ``axes``: the global translation axes it constrains (all three by default; ("y", "z")
+    for a model without longitudinal motion, whose joints write no longitudinal equation)."""
 
     name: str
     body_a: str
     body_b: str | None
     point: tuple[float, float, float]
+    axes: tuple[str, ...] = ("x", "y", "z")
 
 
 @dataclass(frozen=True)
@@ -309,9 +312,12 @@ def build_exudyn_model(bodies: Iterable, springs: Iterable = (), joints: Iterabl
         if j.body_a is None:
             raise ValueError(f"{what}: body_a must be a body (body_b None means ground)")
         p = _vec3(j.point, f"{what}: point")
+        if not set(j.axes) <= {"x", "y", "z"} or not j.axes:
+            raise ValueError(f"{what}: axes must be a non-empty subset of x, y, z")
         mbs.AddObject(ei.ObjectJointSpherical(
             name=j.name, markerNumbers=[position_marker(j.body_a, p, what),
-                                        position_marker(j.body_b, p, what)]))
+                                        position_marker(j.body_b, p, what)],
+            constrainedAxes=[int(a in j.axes) for a in "xyz"]))
 
     mbs.Assemble()
     if gravity:

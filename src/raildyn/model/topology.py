@@ -46,7 +46,8 @@ import scipy.sparse.linalg
 from ..errors import InputError, ModelError
 
 __all__ = ["BODY_DOFS", "Marker", "Body", "Connection", "Constraint", "Coordinate",
-           "Topology", "Reduction", "eliminate", "cant_row", "point_terms", "TRACK", "FRAME"]
+           "Topology", "Reduction", "eliminate", "cant_row", "point_terms", "spherical_joint",
+           "TRACK", "FRAME"]
 
 #: Degrees of freedom of a body's reference point, in this order everywhere.
 BODY_DOFS = ("y", "z", "roll", "pitch", "yaw")
@@ -162,13 +163,15 @@ class Constraint:
 
     ``terms`` are ``((body, dof), coef)`` pairs; ``input_row`` (length n_inputs) or None;
     ``kind`` says what it stands for (``"joint"``, ``"guidance"``, ``"contact"``) — contact
-    constraints are the ones a nonlinear model replaces by its contact geometry.
+    constraints are the ones a nonlinear model replaces by its contact geometry. ``joint``:
+    ``(body_a, marker_a, body_b, marker_b)`` of an articulation (:func:`spherical_joint`).
     """
 
     name: str
     terms: tuple[tuple[tuple[str, str], float], ...]
     input_row: np.ndarray | None = None
     kind: str = "joint"
+    joint: tuple[str, str, str, str] | None = None
 
 
 @dataclass(frozen=True)
@@ -301,6 +304,19 @@ def point_terms(body: Body, marker: str, axis: str) -> tuple[tuple[tuple[str, st
     coefs = ({"y": 1.0, "yaw": m.x, "roll": -m.z} if axis == "y"
              else {"z": 1.0, "roll": m.y, "pitch": -m.x})
     return tuple(((body.name, d), c) for d, c in coefs.items() if d in body.dofs and c != 0.0)
+
+
+def spherical_joint(name: str, body_a: Body, marker_a: str, body_b: Body,
+                    marker_b: str) -> tuple[Constraint, Constraint]:
+    """An articulation: marker a of body a and marker b of body b stay together laterally and
+    vertically (the longitudinal equation is not written: there is no longitudinal motion)."""
+    out = []
+    for axis in ("y", "z"):
+        terms = point_terms(body_a, marker_a, axis) + tuple(
+            (key, -v) for key, v in point_terms(body_b, marker_b, axis))
+        out.append(Constraint(f"{name} {axis}", terms, kind="joint",
+                              joint=(body_a.name, marker_a, body_b.name, marker_b)))
+    return tuple(out)
 
 
 def cant_row(n_inputs: int, station: int | None, semi_gauge: float) -> np.ndarray:

@@ -9,15 +9,18 @@ articulated set of single-axle running gears).
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from ...errors import ModelError
 from ..elements import Element
-from ..kinds import BuildContext, build_elements
+from ..kinds import BuildContext, build_elements, check_params
 from ..linear_model import Model, finish_model
-from ..topology import BODY_DOFS, Reduction, Topology, eliminate
+from ..topology import (BODY_DOFS, TRACK, Connection, Coordinate, Marker, Reduction, Topology,
+                        eliminate)
 
-__all__ = ["body_elements", "static_wheel_loads", "model_from_topology"]
+__all__ = ["body_elements", "static_wheel_loads", "model_from_topology", "hold_wheels"]
 
 _DEFAULT_LOCAL = ("lateral", "vertical", "roll", "pitch", "yaw")
 _DEFAULT_MOTION = ("lateral", "bounce", "roll", "pitch", "yaw")
@@ -119,13 +122,57 @@ def model_from_topology(description, topology: Topology, *, contact, geometry,
     them (the rig's axle load)."""
     red = eliminate(topology, contact.e0)
     bodies = body_elements(red, extra_stiffness)
+    # the contact elements need the static loads, which need the other elements: build
+    # those first, then the contacts, and put every connection's elements back in order
+    built = {}
     ctx0 = BuildContext(red, contact, geometry, None, solid)
-    suspension = build_elements([c for c in topology.connections
-                                 if c.kind != "wheel_rail_contact"], ctx0)
+    for i, c in enumerate(topology.connections):
+        if c.kind != "wheel_rail_contact":
+            built[i] = build_elements([c], ctx0)
     loads = (np.asarray(loads, float) if loads is not None
-             else static_wheel_loads(red, bodies + suspension, gravity))
+             else static_wheel_loads(red, bodies + [e for v in built.values() for e in v],
+                                     gravity))
     ctx = BuildContext(red, contact, geometry, loads, solid)
-    conns = build_elements(topology.connections, ctx)
+    for i, c in enumerate(topology.connections):
+        if i not in built:
+            built[i] = build_elements([c], ctx)
+    conns = [e for i in range(len(topology.connections)) for e in built[i]]
     elements = element_order(bodies, conns) if element_order else bodies + conns
     return finish_model(description, red.names, elements, loads, geometry, is_rig=is_rig,
                         notes=notes, reduction=red)
+
+
+def hold_wheels(topology: Topology, lateral_stiffness: float, vertical_stiffness: float,
+                semi_gauge: float, wheel_radius: float) -> Topology:
+    """The same train with its wheels held by stiff springs instead of the rigid contact.
+
+    Every running gear with contact constraints gets its vertical and roll back as
+    independent coordinates (``"<body>.z"``, ``"<body>.roll"``); its wheel–rail contact is
+    replaced by a lateral and a vertical spring at each wheel's nominal contact point
+    (±e0 laterally, r0 below the axle) to the track. What is left are the suspension modes
+    of the vehicle on held wheels — the case an independent multibody code can reproduce
+    without a wheel–rail contact model (the peer check, ``tests/peer``).
+    """
+    held = {c.terms[0][0][0] for c in topology.constraints if c.kind == "contact"}
+    bodies = []
+    for b in topology.bodies:
+        if b.name in held:
+            b = replace(b, markers=b.markers + (
+                Marker("left wheel", 0.0, semi_gauge, -wheel_radius),
+                Marker("right wheel", 0.0, -semi_gauge, -wheel_radius)))
+        bodies.append(b)
+    conns = [c for c in topology.connections if c.kind != "wheel_rail_contact"]
+    params = check_params("spring_damper", {"ky": lateral_stiffness, "kz": vertical_stiffness},
+                          "hold_wheels")
+    for b in bodies:
+        if b.name in held:
+            for side in ("left", "right"):
+                conns.append(Connection(f"{b.name} {side} wheel held", "spring_damper", b.name,
+                                        f"{side} wheel", TRACK, station=b.station,
+                                        params=params))
+    coords = list(topology.coordinates) + [
+        Coordinate(f"{name}.{d}", (((name, d), 1.0),), "m" if d == "z" else "rad")
+        for name in sorted(held) for d in ("z", "roll")]
+    constraints = [c for c in topology.constraints if c.kind != "contact"]
+    return Topology(tuple(bodies), tuple(conns), tuple(constraints), tuple(coords),
+                    topology.n_stations)

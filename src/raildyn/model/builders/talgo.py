@@ -22,7 +22,7 @@ from ...contact.linear import joly_geometry
 from ...spec.train import Train
 from ..linear_model import Model
 from ..topology import (Body, Connection, Constraint, Coordinate, Marker, Topology,
-                        point_terms)
+                        point_terms, spherical_joint)
 from ..track_inputs import track_rows
 from . import model_from_topology
 
@@ -71,10 +71,8 @@ def talgo_topology(train: Train) -> Topology:
 
     constraints = []
     for j in range(1, n - 1):        # E_j shared by car j−1 (front) and car j (rear)
-        for axis in ("y", "z"):
-            terms = point_terms(cars[j - 1], "front", axis) + tuple(
-                (key, -v) for key, v in point_terms(cars[j], "rear", axis))
-            constraints.append(Constraint(f"articulation {j + 1} {axis}", terms))
+        constraints += spherical_joint(f"articulation {j + 1}", cars[j - 1], "front", cars[j],
+                                       "rear")
     for j, rod in enumerate(rodales):
         rows = track_rows(j, n, geo, c.e0, c.r0)
         constraints.append(Constraint(f"contact {j + 1} vertical", (((rod.name, "z"), 1.0),),
