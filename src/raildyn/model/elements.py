@@ -19,6 +19,7 @@ maps for every element kind in one place.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -120,7 +121,7 @@ class Element:
         """``Jᵀ A J``: a local matrix in the independent coordinates."""
         return self.J.T @ local_matrix @ self.J
 
-    @property
+    @cached_property
     def columns(self) -> np.ndarray:
         """Indices of the independent coordinates the element depends on (the nonzero columns
         of J): an element touches a few neighbouring coordinates whatever the train's size."""

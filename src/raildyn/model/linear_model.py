@@ -111,14 +111,24 @@ def finish_model(description, names, elements, loads, geo, is_rig=False, notes=(
     """Sum the elements' local matrices into the model's (the last step of every assembly,
     shared by the train, rig and lateral models)."""
     nd = len(names)
-    mats = {key: np.zeros((nd, nd)) for key in ("M", "K", "D0", "D1", "G")}
-    for e in elements:   # each element adds only its own few columns (linear in the cars)
-        for key, attr in (("M", "mass"), ("K", "stiffness"), ("D0", "damping"),
-                          ("D1", "damping_over_speed"), ("G", "damping_times_speed")):
+    keys = (("M", "mass"), ("K", "stiffness"), ("D0", "damping"),
+            ("D1", "damping_over_speed"), ("G", "damping_times_speed"))
+    # each element adds only its own few columns (linear in the cars): collect the blocks'
+    # flat indices and values, sum them once per matrix
+    index = {key: [] for key, _ in keys}
+    values = {key: [] for key, _ in keys}
+    for e in elements:
+        cols = e.columns
+        jc = e.J[:, cols]
+        flat = (cols[:, None] * nd + cols[None, :]).ravel()
+        for key, attr in keys:
             local = getattr(e, attr)
             if local is not None:
-                cols, block = e.project_compact(local)
-                mats[key][np.ix_(cols, cols)] += block
+                index[key].append(flat)
+                values[key].append((jc.T @ local @ jc).ravel())
+    mats = {key: (np.bincount(np.concatenate(index[key]), np.concatenate(values[key]),
+                              minlength=nd * nd).reshape(nd, nd) if index[key]
+                  else np.zeros((nd, nd))) for key, _ in keys}
     ni = sum(e.n_internal for e in elements)
     mats["Sf"], mats["Sq"], mats["Ss"] = np.zeros((nd, ni)), np.zeros((ni, nd)), np.zeros((ni, ni))
     i = 0

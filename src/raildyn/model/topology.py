@@ -38,10 +38,12 @@ Small-rotation kinematics of a marker at p = (p_x, p_y, p_z) from the body's ref
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 import scipy.sparse
 import scipy.sparse.linalg
+from threadpoolctl import threadpool_limits
 
 from ..errors import InputError, ModelError
 
@@ -201,10 +203,14 @@ class Topology:
     def n_inputs(self) -> int:
         return 3 * self.n_stations
 
+    @cached_property
+    def _by_name(self) -> dict:
+        return {b.name: b for b in self.bodies}
+
     def body(self, name: str, path: str = "body") -> Body:
-        for b in self.bodies:
-            if b.name == name:
-                return b
+        b = self._by_name.get(name)
+        if b is not None:
+            return b
         raise InputError(path, f"no body {name!r}; the bodies are "
                          f"{', '.join(repr(b.name) for b in self.bodies)}")
 
@@ -258,12 +264,11 @@ class Reduction:
 
     def rows(self, body: str, dofs=BODY_DOFS) -> tuple[np.ndarray, np.ndarray]:
         """(T rows, T_r rows) of the given degrees of freedom of a body (zeros where held)."""
-        n, nr = self.T.shape[1], self.T_r.shape[1]
-        Tq, Tr = np.zeros((len(dofs), n)), np.zeros((len(dofs), nr))
-        for k, d in enumerate(dofs):
-            i = self.index.get((body, d))
-            if i is not None:
-                Tq[k], Tr[k] = self.T[i], self.T_r[i]
+        idx = np.array([self.index.get((body, d), -1) for d in dofs])
+        held = idx < 0
+        Tq, Tr = self.T[idx], self.T_r[idx]      # copies (fancy indexing)
+        if held.any():
+            Tq[held], Tr[held] = 0.0, 0.0
         return Tq, Tr
 
     def marker_rows(self, body: str, marker: str) -> tuple[np.ndarray, np.ndarray]:
@@ -380,7 +385,12 @@ def eliminate(topology: Topology, semi_gauge: float) -> Reduction:
     rhs[:nc, n:] = rhs_r
     try:
         lu = scipy.sparse.linalg.splu(A)
-        X = lu.solve(rhs)
+        X = np.empty_like(rhs)
+        # in blocks of columns, one BLAS thread: SuperLU's many-column triangular solves are
+        # 20× slower threaded (400 cars: 5 s against 0.25 s)
+        with threadpool_limits(1):
+            for k in range(0, rhs.shape[1], 64):
+                X[:, k:k + 64] = lu.solve(rhs[:, k:k + 64])
     except RuntimeError:
         X = None
     if X is None or not np.all(np.isfinite(X)) or (

@@ -9,9 +9,12 @@ articulated set of single-axle running gears).
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import replace
 
 import numpy as np
+import scipy.sparse
+import scipy.sparse.linalg
 
 from ...errors import ModelError
 from ..elements import Element
@@ -76,12 +79,17 @@ def static_wheel_loads(red: Reduction, elements, gravity: float) -> np.ndarray:
     energy; the rail holding a body up does the work of its level's displacement).
     """
     n, nr = red.T.shape[1], red.T_r.shape[1]
-    K = np.zeros((n, n))
-    for e in elements:
-        if e.stiffness is not None and e.mass is None:
-            K += e.J.T @ e.stiffness @ e.J
-        if e.series_stiffness is not None:
-            K += e.J.T @ np.diag(e.series_stiffness) @ e.J
+    rows, cols, vals = [], [], []
+    for e in elements:      # each adds its own few columns (linear in the train's size)
+        for local in ((e.stiffness if e.mass is None else None),
+                      (None if e.series_stiffness is None else np.diag(e.series_stiffness))):
+            if local is not None:
+                c, block = e.project_compact(local)
+                rows.append(np.repeat(c, c.size))
+                cols.append(np.tile(c, c.size))
+                vals.append(block.ravel())
+    K = scipy.sparse.csc_matrix((np.concatenate(vals), (np.concatenate(rows),
+                                                        np.concatenate(cols))), shape=(n, n))
     F_b = np.zeros(red.T.shape[0])
     for b in red.topology.bodies:
         i = red.index.get((b.name, "z"))
@@ -90,13 +98,18 @@ def static_wheel_loads(red: Reduction, elements, gravity: float) -> np.ndarray:
     # the vertical plane: coordinates that move some body vertically or in pitch (lateral and
     # vertical decouple on straight track; solving there keeps the lateral elements out)
     vert = [i for (b, d), i in red.index.items() if d in ("z", "pitch")]
-    cols = np.flatnonzero(np.any(red.T[vert] != 0.0, axis=0))
+    sel = np.flatnonzero(np.any(red.T[vert] != 0.0, axis=0))
     q = np.zeros(n)
+    Kv = K[sel][:, sel]
     try:
-        q[cols] = np.linalg.solve(K[np.ix_(cols, cols)], (red.T.T @ F_b)[cols])
-    except np.linalg.LinAlgError:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", scipy.sparse.linalg.MatrixRankWarning)
+            q[sel] = scipy.sparse.linalg.spsolve(Kv, (red.T.T @ F_b)[sel])
+    except (RuntimeError, scipy.sparse.linalg.MatrixRankWarning):
+        q[sel] = np.nan
+    if not np.all(np.isfinite(q)):
         raise ModelError("the suspension does not hold every body up: its vertical stiffness "
-                         "is singular (a body without vertical support)") from None
+                         "is singular (a body without vertical support)")
     dPi = -(red.T_r.T @ F_b)
     for e in elements:
         if e.stiffness is not None and e.mass is None and e.E is not None:
