@@ -38,12 +38,12 @@ Small-rotation kinematics of a marker at p = (p_x, p_y, p_z) from the body's ref
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 import scipy.sparse
 import scipy.sparse.linalg
-from threadpoolctl import threadpool_limits
+from threadpoolctl import ThreadpoolController
 
 from ..errors import InputError, ModelError
 
@@ -334,6 +334,15 @@ def cant_row(n_inputs: int, station: int | None, semi_gauge: float) -> np.ndarra
     return row
 
 
+_BLOCK = 64
+
+
+@lru_cache(maxsize=1)
+def _blas_controller() -> ThreadpoolController:
+    """One controller per process (creating one scans the loaded libraries: ~10 ms)."""
+    return ThreadpoolController()
+
+
 def eliminate(topology: Topology, semi_gauge: float) -> Reduction:
     """Solve the constraints once: every body degree of freedom as ``T q + T_r r``.
 
@@ -385,12 +394,15 @@ def eliminate(topology: Topology, semi_gauge: float) -> Reduction:
     rhs[:nc, n:] = rhs_r
     try:
         lu = scipy.sparse.linalg.splu(A)
-        X = np.empty_like(rhs)
-        # in blocks of columns, one BLAS thread: SuperLU's many-column triangular solves are
-        # 20× slower threaded (400 cars: 5 s against 0.25 s)
-        with threadpool_limits(1):
-            for k in range(0, rhs.shape[1], 64):
-                X[:, k:k + 64] = lu.solve(rhs[:, k:k + 64])
+        if rhs.shape[1] <= _BLOCK:
+            X = lu.solve(rhs)
+        else:
+            # in blocks of columns, one BLAS thread: SuperLU's many-column triangular solves
+            # are 20× slower threaded (400 cars: 5 s against 0.25 s)
+            X = np.empty_like(rhs)
+            with _blas_controller().limit(limits=1, user_api="blas"):
+                for k in range(0, rhs.shape[1], _BLOCK):
+                    X[:, k:k + _BLOCK] = lu.solve(rhs[:, k:k + _BLOCK])
     except RuntimeError:
         X = None
     if X is None or not np.all(np.isfinite(X)) or (
