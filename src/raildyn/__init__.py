@@ -12,7 +12,7 @@ Public API::
     opt = raildyn.optimise(None, "examples/optimise_13_car.toml")        # OptimisationResult
 """
 
-from .spec.train import load
+from .spec.vehicles import load
 from .model.assembly import assemble
 from .linear.modal import modes
 from .linear.stability import stability

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from ..linear.sensitivity import eigenvalue_sensitivity
-from ..spec.train import load
+from ..spec.vehicles import load
 from ._common import add_overrides, emit, parse_overrides
 
 

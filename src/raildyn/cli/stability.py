@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 
 from ..linear.stability import parse_speed_range, stability
-from ..spec.train import load
+from ..spec.vehicles import load
 from ._common import Progress, add_overrides, emit, parse_overrides
 
 

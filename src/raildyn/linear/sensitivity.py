@@ -159,7 +159,7 @@ def eigenvalue_sensitivity(description, parameters: Sequence[str], speed: float,
     -------
     SensitivityResult
     """
-    from ..spec.train import parse
+    from ..spec.vehicles import parse
     v = check_speed(speed)
     model = assemble(description)
     e, f = descriptor_matrices(model, v)

@@ -17,6 +17,8 @@ import numpy as np
 
 from ..contact.linear import JolyGeometry, joly_geometry, kalker_linear_wheelset
 from ..spec.train import Rig, Train
+from ..spec.vehicles import Consist
+from .builders.consist import assemble_consist
 from .builders.talgo import assemble_talgo
 from .coordinates import RigCoordinates, TrainCoordinates
 from .elements import Element
@@ -87,6 +89,8 @@ def assemble(description: Train | Rig) -> Model:
     """Assemble the model of a train or rig description."""
     if isinstance(description, Rig):
         return _assemble_rig(description)
+    if isinstance(description, Consist):     # bogie cars, Jakobs sets, power cars
+        return assemble_consist(description)
     if not isinstance(description, Train):   # simplified lateral model, thesis §5.7
         from ..lateral.assembly import assemble_lateral
         return assemble_lateral(description)

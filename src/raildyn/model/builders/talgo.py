@@ -38,8 +38,15 @@ def _guidance(n: int, j: int) -> dict[int, float]:
     return {j - 1: 0.5, j: 0.5}
 
 
-def talgo_topology(train: Train) -> Topology:
-    """Bodies, markers, constraints, natural coordinates and connections of a Talgo set."""
+def talgo_topology(train: Train, rear_neighbour: str | None = None,
+                   front_neighbour: str | None = None) -> Topology:
+    """Bodies, markers, constraints, natural coordinates and connections of a Talgo set.
+
+    ``rear_neighbour``/``front_neighbour`` name the body coupled at that end (a power car,
+    :mod:`.consist`): the end rodal's guidance is then referred to it as an intermediate
+    rodal's, ψ_end = (β_endcar + ψ_neighbour)/2 (the linkage between consecutive bodies),
+    instead of the free-end law eq. 5.4; the neighbour's body is not part of this topology
+    (the consist adds it)."""
     n = train.n_rodales
     c = train.contact
     geo = joly_geometry(c.gamma0, c.e0, c.r0, c.rho_wheel, c.rho_rail)
@@ -82,10 +89,14 @@ def talgo_topology(train: Train) -> Topology:
         constraints.append(Constraint(
             f"contact {j + 1} roll", (((rod.name, "roll"), 1.0), ((rod.name, "y"), -geo.roll_slope)),
             rows["theta"], kind="contact"))
-        constraints.append(Constraint(
-            f"guidance {j + 1}", (((rod.name, "yaw"), 1.0),) + tuple(
-                ((cars[k].name, "yaw"), -g) for k, g in _guidance(n, j).items()),
-            kind="guidance"))
+        neighbour = rear_neighbour if j == 0 else front_neighbour if j == n - 1 else None
+        if neighbour is None:
+            guide = tuple(((cars[k].name, "yaw"), -g) for k, g in _guidance(n, j).items())
+        else:
+            guide = (((cars[0 if j == 0 else n - 2].name, "yaw"), -0.5),
+                     ((neighbour, "yaw"), -0.5))
+        constraints.append(Constraint(f"guidance {j + 1}", (((rod.name, "yaw"), 1.0),) + guide,
+                                      kind="guidance"))
 
     def at(j):
         return (cars[j], "rear") if j < n - 1 else (cars[n - 2], "front")
