@@ -545,7 +545,14 @@ def _parse_consist(raw: Mapping[str, Any], source: str | None) -> Consist:
                             v["articulation_height"], v["end_overhang"], v["coupler_height"],
                             x0)
         else:
-            train = parse_talgo({**talgo_part, "contact": raw.get("contact"),
+            # the set's own contact check asks f11 = 0 of independent wheels; the consist's
+            # solid wheelsets elsewhere take the file's f11 (checked below)
+            set_contact = dict(raw.get("contact") or {})
+            gears = talgo_part.get("running_gears")
+            if isinstance(gears, dict) and not any(
+                    isinstance(g, dict) and g.get("wheels") == "solid" for g in gears.values()):
+                set_contact.pop("f11", None)
+            train = parse_talgo({**talgo_part, "contact": set_contact,
                                  **({"model": raw["model"]} if "model" in raw else {})},
                                 source=source)
             if not isinstance(train, Train):

@@ -118,8 +118,10 @@ def model_from_topology(description, topology: Topology, *, contact, geometry,
     red = eliminate(topology, contact.e0)
     bodies = body_elements(red, extra_stiffness)
     ctx0 = BuildContext(red, contact, geometry, None, solid)
+    # couplers are assembled unstrained between vehicles standing on their own suspension:
+    # they carry no weight (the consist's load distribution is each vehicle's own)
     suspension = build_elements([c for c in topology.connections
-                                 if c.kind != "wheel_rail_contact"], ctx0)
+                                 if c.kind not in ("wheel_rail_contact", "coupler")], ctx0)
     loads = static_wheel_loads(red, bodies + suspension, gravity)
     ctx = BuildContext(red, contact, geometry, loads, solid)
     conns = build_elements(topology.connections, ctx)
