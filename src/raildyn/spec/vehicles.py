@@ -168,6 +168,18 @@ INTERCAR = Table({
 
 COUPLER = Table(_kd("between the two coupling points"), doc="a coupler between two vehicles")
 
+ELEMENT = Table({
+    "name": Field("str", "", "a name for the element (mode tables, errors)"),
+    "kind": Field("str", "", "element kind (raildyn.model.kinds: spring_damper, "
+                  "series_damper, rotational_spring_damper, bump_stop, ...)"),
+    "body_a": Field("str", "", "body it acts on (e.g. 'car 3', 'bogie 2', 'power car 1')"),
+    "marker_a": Field("str", "", "marker of body_a (docs/vehicles.md lists the builders' "
+                      "markers)"),
+    "body_b": Field("str", "", "the other body, or 'track'"),
+    "marker_b": Field("str", "", "marker of body_b", default=""),
+}, doc="an extra force element between two bodies' markers; its parameters go in a "
+       "'params' table checked against the kind's fields")
+
 VEHICLE = Table({
     "kind": Field("choice", "", "what the vehicle is", choices=VEHICLE_KINDS),
     "carbody": Field("str", "", "bogie_car: its [carbody_types.*]", default=""),
@@ -206,6 +218,8 @@ CONSIST_SCHEMA = Table({
     "jakobs_intercar_types": MapOf(INTERCAR, doc="inter-car element types of Jakobs sets",
                                    required=False),
     "couplers": MapOf(COUPLER, doc="coupler types", required=False),
+    "elements": ListOf(ELEMENT, required=False, min_items=0,
+                       doc="extra force elements ([[elements]], each with a params table)"),
     "contact": CONTACT,
     "model": MODEL,
 })
@@ -363,7 +377,8 @@ class Consist:
     """A validated consist, vehicles from the rear to the front.
 
     ``couplers[i]`` joins ``vehicles[i]`` (front) to ``vehicles[i + 1]`` (rear) (the coupler
-    kind's parameters). ``station_x`` [m] is every running gear's position from the rear
+    kind's parameters); ``elements`` the extra force elements (dicts of :data:`ELEMENT` with
+    ``params``). ``station_x`` [m] is every running gear's position from the rear
     coupling point, rear to front; ``station_wheels`` its wheels ("solid" / "independent").
     """
 
@@ -374,6 +389,7 @@ class Consist:
     options: ModelOptions
     station_x: tuple[float, ...]
     station_wheels: tuple[str, ...]
+    elements: tuple[dict, ...] = ()
     source: str | None = None
     raw: Mapping[str, Any] = field(default_factory=dict, repr=False, compare=False)
 
@@ -456,6 +472,19 @@ def _damper_of(d, default_height=0.0) -> Damper | None:
 def _parse_consist(raw: Mapping[str, Any], source: str | None) -> Consist:
     talgo_part = {k: raw[k] for k in TALGO_KEYS if k in raw}
     own = {k: v for k, v in raw.items() if k not in TALGO_KEYS}
+    extra_params = []
+    if isinstance(own.get("elements"), list):     # params are checked by the element kind
+        items = []
+        for i, e in enumerate(own["elements"]):
+            if isinstance(e, dict):
+                p = e.get("params", {})
+                if not isinstance(p, dict):
+                    raise InputError(f"elements[{i}].params", f"got {p!r}; expected a table "
+                                     "of the element kind's parameters")
+                extra_params.append(dict(p))
+                e = {k: v for k, v in e.items() if k != "params"}
+            items.append(e)
+        own = {**own, "elements": items}
     d = validate(own, CONSIST_SCHEMA)
     vt = d["vehicle_types"]
     names = expand(d["consist"], vt, "consist", "vehicle type")
@@ -585,7 +614,9 @@ def _parse_consist(raw: Mapping[str, Any], source: str | None) -> Consist:
     if c.e0 - c.r0 * c.gamma0 <= 0:
         raise InputError("contact.gamma0", f"got {c.gamma0!r}; needs e0 − r0·γ0 > 0")
     opts = ModelOptions(**d["model"]) if d["model"] else ModelOptions()
+    elements = tuple({**e, "params": p} for e, p in zip(d["elements"] or [], extra_params))
     return Consist(name=d["name"], vehicles=tuple(vehicles), couplers=tuple(couplers),
+                   elements=elements,
                    contact=c, options=opts, station_x=tuple(xs), station_wheels=tuple(wheels),
                    source=source, raw=raw)
 

@@ -23,10 +23,11 @@ import dataclasses
 import numpy as np
 
 from ...contact.linear import joly_geometry
+from ...errors import InputError
 from ...spec.vehicles import ArticulatedSet, BogieCar, Consist, JakobsSet
-from ..kinds import check_params
+from ..kinds import KINDS, check_params
 from ..linear_model import Model
-from ..topology import Connection, Constraint, Topology
+from ..topology import TRACK, Connection, Topology
 from . import model_from_topology
 from .bogie import bogie_car_part
 from .jakobs import jakobs_part
@@ -117,8 +118,42 @@ def consist_topology(consist: Consist) -> Topology:
             v, ArticulatedSet) else [q for _, q in p.coords]
     conns = [dataclasses.replace(cn, params=check_params(cn.kind, cn.params, cn.path))
              if cn.kind == "coupler" else cn for cn in conns]
-    return Topology(as_bodies(bodies), tuple(conns), tuple(constraints), tuple(coords),
-                    n_total)
+    bodies = as_bodies(bodies)
+    conns += [_extra_element(e, i, bodies) for i, e in enumerate(consist.elements)]
+    return Topology(bodies, tuple(conns), tuple(constraints), tuple(coords), n_total)
+
+
+def _extra_element(e: dict, i: int, bodies) -> Connection:
+    """A user's ``[[elements]]`` entry as a connection, its names checked (errors name the
+    field, the value and what exists)."""
+    path = f"elements[{i}]"
+    if e["kind"] not in KINDS:
+        raise InputError(f"{path}.kind", f"got {e['kind']!r}; expected one of "
+                         f"{', '.join(sorted(KINDS))}")
+    by_name = {b.name: b for b in bodies}
+    for key in ("body_a", "body_b"):
+        name = e[key]
+        if name == TRACK and key == "body_b":
+            continue
+        if name not in by_name:
+            raise InputError(f"{path}.{key}", f"got {name!r}; the bodies are "
+                             f"{', '.join(repr(b) for b in by_name)}")
+        marker = e["marker_" + key[-1]]
+        known = [m.name for m in by_name[name].markers]
+        if marker not in known:
+            raise InputError(f"{path}.marker_{key[-1]}", f"got {marker!r}; body {name!r} has "
+                             f"the markers {', '.join(repr(m) for m in known) or 'none'}")
+    if e["body_a"] == e["body_b"]:
+        raise InputError(f"{path}.body_b", f"got {e['body_b']!r}, the same body as body_a; "
+                         "an element acts between two different bodies (or a body and the "
+                         "track)")
+    station = by_name[e["body_a"]].station
+    if e["body_b"] == TRACK and station is None:
+        raise InputError(f"{path}.body_b", "'track': only a running gear (wheelset, rodal) "
+                         "can be anchored to the track")
+    params = check_params(e["kind"], e["params"], f"{path}.params")
+    return Connection(e["name"], e["kind"], e["body_a"], e["marker_a"], e["body_b"],
+                      e["marker_b"], params=params, station=station or 0, path=path)
 
 
 def assemble_consist(consist: Consist) -> Model:

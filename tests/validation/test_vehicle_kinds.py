@@ -1,0 +1,226 @@
+"""Vehicle kinds of the topology layer against physics: static loads, closed-form suspension
+frequencies, the kinematic hunting wavelength of a rigid bogie, the power-head set's ends, the
+Cooperrider car's contact data from DYTSI's table (docs/vehicles.md, docs/findings.md)."""
+
+import numpy as np
+import pytest
+import scipy.linalg
+
+import raildyn
+from raildyn.contact.external import read_external_table
+from raildyn.contact.linear import joly_geometry
+from raildyn.contact.tabulated_linear import linear_contact_from_table
+from raildyn.spec.schema import read_toml
+from raildyn.spec.vehicles import parse
+
+from ..conftest import EXAMPLES
+
+G = 9.81
+COOPER = EXAMPLES / "cooperrider_car.toml"
+HEADS = EXAMPLES / "talgo_like_13_power_heads.toml"
+TGV = EXAMPLES / "tgv_like.toml"
+
+
+def _mass_of(desc) -> float:
+    """Total mass of a consist from its description [kg] (independent of the model)."""
+    total = 0.0
+    for v in desc.vehicles:
+        if hasattr(v, "carbody"):
+            total += v.carbody.mass + 2 * (v.bogie.mass + 2 * v.bogie.wheelset.mass)
+        elif hasattr(v, "carbodies"):
+            total += sum(c.mass for c in v.carbodies) + sum(
+                b.mass + 2 * b.wheelset.mass for b in v.bogies)
+        else:
+            t = v.train
+            total += sum(c.mass for c in t.cars) + sum(g.mass for g in t.running_gears)
+    return total
+
+
+def jakobs_3(**changes) -> dict:
+    """A 3-car Jakobs set on 4 bogies (representative values)."""
+    data = read_toml(TGV)
+    data["consist"] = ["trailers"]
+    data.pop("couplings")
+    data["vehicle_types"]["trailers"]["carbodies"] = ["trailer*3"]
+    data["vehicle_types"]["trailers"]["bogies"] = ["jakobs*4"]
+    data.update(changes)
+    return data
+
+
+@pytest.mark.parametrize("path", [COOPER, HEADS, TGV])
+def test_static_wheel_loads_sum_to_the_weight(path):
+    desc = raildyn.load(path)
+    m = raildyn.assemble(desc)
+    assert m.axle_loads.sum() == pytest.approx(_mass_of(desc) * G, rel=1e-10)
+    assert np.all(m.axle_loads > 0)
+
+
+def test_jakobs_loads_sum_and_end_bogies_carry_half_a_car():
+    desc = parse(jakobs_3())
+    m = raildyn.assemble(desc)
+    assert m.axle_loads.sum() == pytest.approx(_mass_of(desc) * G, rel=1e-10)
+    v = desc.vehicles[0]
+    car, bog = v.carbodies[0], v.bogies[0]
+    # the end bogie carries half its car, statically determinate to first order: the car
+    # chain is symmetric, so each end pair of wheelsets carries m_car/2 + bogie + wheelsets
+    # within the small redistribution of the indeterminate chain (< 1 %)
+    end = m.axle_loads[:2].sum() / G
+    assert end == pytest.approx(car.mass / 2 + bog.mass + 2 * bog.wheelset.mass, rel=0.01)
+
+
+def test_symmetric_car_each_wheelset_carries_a_quarter():
+    desc = raildyn.load(COOPER)
+    m = raildyn.assemble(desc)
+    v = desc.vehicles[0]
+    quarter = (v.carbody.mass + 2 * v.bogie.mass) / 4 + v.bogie.wheelset.mass
+    np.testing.assert_allclose(m.axle_loads, quarter * G, rtol=1e-12)
+    # DYTSI's nominal wheel load (docs/findings.md): 66 602 N per wheel
+    assert m.axle_loads[0] / 2 == pytest.approx(66602.0, abs=1.0)
+
+
+def _undamped_hz(model, keep):
+    """Natural frequencies [Hz] of the coordinates ``keep`` with the others held."""
+    i = np.ix_(keep, keep)
+    w2 = scipy.linalg.eigh(model.K[i], model.M[i], eigvals_only=True)
+    return np.sqrt(np.abs(w2)) / (2 * np.pi)
+
+
+def test_carbody_on_held_bogies_closed_forms():
+    """Bogies and wheelsets held: the carbody's bounce, pitch and yaw on the secondary are
+    decoupled single-dof oscillators (symmetric car), with exact closed forms."""
+    desc = raildyn.load(COOPER)
+    m = raildyn.assemble(desc)
+    names = m.coordinate_names
+    keep = [i for i, n in enumerate(names) if n.startswith("car1.")]
+    f = _undamped_hz(m, keep)
+    v = desc.vehicles[0]
+    cb, s = v.carbody, v.secondary
+    xb = v.bogie_spacing / 2
+    bounce = np.sqrt(4 * s.kz / cb.mass)
+    pitch = np.sqrt((4 * s.kz * xb ** 2 + 4 * s.kx * (s.longitudinal_height - cb.cg_height) ** 2)
+                    / cb.pitch_inertia)
+    yaw = np.sqrt((4 * s.ky * xb ** 2 + 4 * s.kx * s.longitudinal_semi_spacing ** 2)
+                  / cb.yaw_inertia)
+    for w in (bounce, pitch, yaw):
+        assert np.min(np.abs(f - w / (2 * np.pi))) < 1e-9 * w
+
+
+def test_carbody_bounce_with_the_primary_in_series():
+    """Wheelsets held: the symmetric bounce (both bogies in phase) is the two-mass system
+    m_c z̈_c = −4 k_s (z_c − z_b), 2 m_b z̈_b = −4 k_s (z_b − z_c) − 8 k_p z_b; and with the
+    bogie mass → 0 its lower root tends to the series stiffness √(k_eff/m_c),
+    1/k_eff = 1/(4 k_s) + 1/(8 k_p)."""
+    desc = raildyn.load(COOPER)
+    m = raildyn.assemble(desc)
+    keep = [i for i, n in enumerate(m.coordinate_names) if not n.startswith("wheelset")]
+    f = _undamped_hz(m, keep)
+    v = desc.vehicles[0]
+    ks, kp, mc, mb = v.secondary.kz, v.bogie.primary.kz, v.carbody.mass, v.bogie.mass
+    K = np.array([[4 * ks, -4 * ks], [-4 * ks, 4 * ks + 8 * kp]])
+    w = np.sqrt(scipy.linalg.eigh(K, np.diag([mc, 2 * mb]), eigvals_only=True)) / (2 * np.pi)
+    for wi in w:
+        assert np.min(np.abs(f - wi)) < 1e-9 * wi
+    k_eff = 1.0 / (1.0 / (4 * ks) + 1.0 / (8 * kp))
+    assert w[0] == pytest.approx(np.sqrt(k_eff / mc) / (2 * np.pi), rel=0.02)
+
+
+def test_kinematic_hunting_of_a_rigid_bogie():
+    """Primary very stiff (a rigid bogie) and creep coefficients large (f11 = f22, spin terms
+    off): the bogie's least-damped lateral mode has the kinematic wavelength. From the creep
+    laws of raildyn.contact.linear as f → ∞: ψ = λ ẏ/V and e0γe y/r0 + (e0² + λ b²) ψ̇/V = 0,
+    L = 2π √(r0 e0 λ (1 + λ b²/e0²)/γe) with λ = e0/(e0 − r0γ0) (Joly's contact-point
+    velocity); λ = 1 gives the textbook 2π √(r0 e0 (1 + b²/e0²)/γe). At f = 300 × the
+    table's the wavelength converges as 1/f (36.88, 36.51, 36.38, 36.35 m at ×10, 30, 100,
+    300): 0.2 % against the limit; the textbook form differs from it by λ − 1 ≈ 0.8 % here,
+    hence its 1.5 % tolerance."""
+    f = 2.0e7 * 300
+    ov = {"primary_types.cooperrider.kx": 1e13, "primary_types.cooperrider.ky": 1e13,
+          "contact.f11": f, "contact.f22": f, "contact.f23": 0.0, "contact.f33": 0.0}
+    desc = raildyn.load(COOPER, ov)
+    c = desc.contact
+    ge = joly_geometry(c.gamma0, c.e0, c.r0, c.rho_wheel, c.rho_rail).equivalent_conicity
+    b = desc.vehicles[0].bogie.wheelbase / 2
+    lam = c.e0 / (c.e0 - c.r0 * c.gamma0)
+    L_joly = 2 * np.pi * np.sqrt(c.r0 * c.e0 * lam * (1 + lam * b ** 2 / c.e0 ** 2) / ge)
+    L_text = 2 * np.pi * np.sqrt(c.r0 * c.e0 * (1 + b ** 2 / c.e0 ** 2) / ge)
+    V = 50.0
+    r = raildyn.modes(desc, speed=V)
+    cats = r.energy_categories
+    run = [cats.index(k) for k in cats if k.startswith(("bogie lateral", "bogie yaw",
+                                                         "wheelset"))]
+    cand = [(s.real / abs(s), s) for k, s in enumerate(r.eigenvalues)
+            if 0.1 < s.imag < 2 * np.pi * 20 and r.energy_fractions[run, k].sum() > 0.5]
+    assert cand, "no running-gear lateral mode below 20 Hz"
+    s = max(cand, key=lambda t: t[0])[1]         # least damped
+    L = V / (s.imag / (2 * np.pi))
+    assert L == pytest.approx(L_joly, rel=0.002)
+    assert L == pytest.approx(L_text, rel=0.015)
+    # and it is not the single wheelset's 2π √(r0 e0 λ/γe): the bogie's is longer
+    assert L > 1.5 * 2 * np.pi * np.sqrt(c.r0 * c.e0 * lam / ge)
+
+
+def test_power_cars_remove_the_leading_end_divergence():
+    """docs/findings.md: the free 13-car set has an aperiodic mode unstable at every speed
+    (the free leading end's guidance law); with the end rodals' guidance referred to the
+    power cars it is gone — no real eigenvalue with σ > 0 at any speed."""
+    free = raildyn.load(EXAMPLES / "talgo_like_13.toml")
+    heads = raildyn.load(HEADS)
+    for v in (10.0, 50.0, 100.0):
+        lam_free = raildyn.modes(free, speed=v).eigenvalues
+        lam = raildyn.modes(heads, speed=v).eigenvalues
+        real_free = lam_free[np.abs(lam_free.imag) < 1e-6]
+        real = lam[np.abs(lam.imag) < 1e-6]
+        assert real_free.real.max() > 0.1                  # the free set's divergence
+        assert real.real.max() < 0.0                        # gone with the power cars
+
+
+def test_power_cars_guidance_is_the_bisector():
+    """The end rodal's yaw is (β_endcar + ψ_powercar)/2 in the eliminated kinematics."""
+    m = raildyn.assemble(raildyn.load(HEADS))
+    red = m.reduction
+    T = red.T
+    psi1 = T[red.index[("rodal 1", "yaw")]]
+    beta1 = T[red.index[("car 1", "yaw")]]
+    pc = T[red.index[("power car 1", "yaw")]]
+    np.testing.assert_allclose(psi1, 0.5 * (beta1 + pc), atol=1e-14)
+    n = raildyn.load(HEADS).vehicles[1].train.n_rodales
+    psiN = T[red.index[(f"rodal {n}", "yaw")]]
+    np.testing.assert_allclose(psiN, 0.5 * (T[red.index[(f"car {n - 1}", "yaw")]]
+                                            + T[red.index[("power car 2", "yaw")]]), atol=1e-14)
+
+
+def test_cooperrider_contact_is_dytsis_table(shared_data):
+    """The example's [contact] values are those derived from DYTSI's S1002/UIC60 1:40 table
+    at y = 0 with DYTSI's G (raildyn.contact.tabulated_linear), to the 6 digits written."""
+    table = read_external_table(shared_data / "vehicles" / "cooperrider_dytsi"
+                                / "RSGEO_S1002_UIC60_1in40.dat")
+    ref = linear_contact_from_table(table, shear_modulus=1.4384e11, poisson_ratio=0.27)
+    c = raildyn.load(COOPER).contact
+    for k in ("r0", "e0", "gamma0", "rho_wheel", "rho_rail", "f11", "f22", "f23", "f33"):
+        assert getattr(c, k) == pytest.approx(ref[k], rel=5e-6), k
+    # Joly's geometry with them has the table's conicity and contact-angle slope at y = 0
+    geo = joly_geometry(c.gamma0, c.e0, c.r0, c.rho_wheel, c.rho_rail)
+    assert geo.equivalent_conicity == pytest.approx(
+        0.5 * (table(1e-6, "rolling_radius") - table(-1e-6, "rolling_radius")) / 1e-6,
+        rel=1e-4)
+    assert geo.gamma_slope == pytest.approx(table(0.0, "contact_angle", derivative=1),
+                                            rel=1e-5)
+
+
+def test_cooperrider_hunting_is_the_bogies():
+    """Above its linear critical speed the Cooperrider car's unstable mode is a running-gear
+    lateral mode (bogie and wheelsets) at a frequency between the rigid bogie's and the
+    single wheelset's kinematic frequencies (V/L, L of test_kinematic_hunting...)."""
+    desc = raildyn.load(COOPER)
+    s = raildyn.stability(desc, np.arange(100.0, 116.0, 2.0), tolerance=0.1)
+    vc = s.critical_speed
+    assert 100.0 < vc < 116.0
+    r = raildyn.modes(desc, speed=vc + 1.0)
+    k = int(np.argmax(r.eigenvalues.real))
+    f = abs(r.eigenvalues[k].imag) / (2 * np.pi)
+    c = desc.contact
+    ge = joly_geometry(c.gamma0, c.e0, c.r0, c.rho_wheel, c.rho_rail).equivalent_conicity
+    b = desc.vehicles[0].bogie.wheelbase / 2
+    f_bogie = (vc + 1) / (2 * np.pi * np.sqrt(c.r0 * c.e0 * (1 + b ** 2 / c.e0 ** 2) / ge))
+    f_ws = (vc + 1) / (2 * np.pi * np.sqrt(c.r0 * c.e0 / ge))
+    assert f_bogie < f < f_ws
