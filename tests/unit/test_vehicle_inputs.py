@@ -149,3 +149,13 @@ def test_cli_prints_one_line(capsys):
     assert rc == 2
     assert err.count("\n") == 1 and "bogie_types.cooperrider.n_wheelsets" in err
     assert "Traceback" not in err
+
+
+def test_field_reference_in_the_docs_is_the_schema():
+    from raildyn.spec.schema import field_reference
+    from raildyn.spec.vehicles import CONSIST_SCHEMA
+    text = (EXAMPLES.parent / "docs" / "vehicles.md").read_text()
+    for path, unit, allowed, doc in field_reference(CONSIST_SCHEMA):
+        if path.startswith(("contact.", "model.")):
+            continue
+        assert f"| `{path}` | {unit} | {allowed} | {doc} |" in text, path

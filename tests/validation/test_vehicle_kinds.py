@@ -224,3 +224,20 @@ def test_cooperrider_hunting_is_the_bogies():
     f_bogie = (vc + 1) / (2 * np.pi * np.sqrt(c.r0 * c.e0 * (1 + b ** 2 / c.e0 ** 2) / ge))
     f_ws = (vc + 1) / (2 * np.pi * np.sqrt(c.r0 * c.e0 / ge))
     assert f_bogie < f < f_ws
+
+
+def test_sensitivity_runs_on_a_bogie_car_and_agrees_with_eigenvalue_differences():
+    """raildyn's eigenvalue derivative (left/right eigenvectors, descriptor pencil) of the
+    Cooperrider car's hunting mode against the change of that eigenvalue under a ±1 % change
+    of the parameter: equal to second order in the step (1e-3 relative)."""
+    from raildyn.linear.sensitivity import eigenvalue_sensitivity
+    desc = raildyn.load(COOPER)
+    path, p = "primary_types.cooperrider.ky", 1.823e6
+    res = eigenvalue_sensitivity(desc, [path], speed=112.0, mode="max_real_part")
+    s0 = res.eigenvalue
+
+    def nearest(value):
+        lam = raildyn.modes(raildyn.load(COOPER, {path: value}), speed=112.0).eigenvalues
+        return lam[np.argmin(np.abs(lam - s0))]
+    fd = (nearest(1.01 * p) - nearest(0.99 * p)) / (0.02 * p)
+    assert abs(res.derivatives[0] - fd) < 1e-3 * abs(fd)
