@@ -159,3 +159,13 @@ def test_field_reference_in_the_docs_is_the_schema():
         if path.startswith(("contact.", "model.")):
             continue
         assert f"| `{path}` | {unit} | {allowed} | {doc} |" in text, path
+
+
+def test_fields_of_another_kind_are_refused(cooper, tgv):
+    _raises(_with(cooper, "vehicle_types.cooperrider.carbodies", ["cooperrider*2"]),
+            "vehicle_types.cooperrider.carbodies", "does not apply to a 'bogie_car'")
+    _raises(_with(tgv, "vehicle_types.trailers.bogie_spacing", 10.0),
+            "vehicle_types.trailers.bogie_spacing", "does not apply to a 'jakobs_set'")
+    d = read_toml(EXAMPLES / "talgo_like_13_power_heads.toml")
+    _raises(_with(d, "vehicle_types.talgo.bogie", "motor"), "vehicle_types.talgo.bogie",
+            "top-level composition")

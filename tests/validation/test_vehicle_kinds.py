@@ -241,3 +241,42 @@ def test_sensitivity_runs_on_a_bogie_car_and_agrees_with_eigenvalue_differences(
         return lam[np.argmin(np.abs(lam - s0))]
     fd = (nearest(1.01 * p) - nearest(0.99 * p)) / (0.02 * p)
     assert abs(res.derivatives[0] - fd) < 1e-3 * abs(fd)
+
+
+def test_independent_wheels_drop_exactly_the_longitudinal_creep_terms():
+    """Independent wheels on the bogie car: K and D·V change only by the f11 terms of each
+    wheelset (raildyn.contact.linear: the yaw moment 2 f11 γe e0/r0 · y and the yaw damping
+    2 f11 e0² ψ̇/V), nothing else."""
+    solid = raildyn.assemble(raildyn.load(COOPER))
+    indep = raildyn.assemble(raildyn.load(COOPER, {
+        "wheelset_types.cooperrider.wheels": "independent", "contact.f11": 0.0}))
+    c = raildyn.load(COOPER).contact
+    ge = joly_geometry(c.gamma0, c.e0, c.r0, c.rho_wheel, c.rho_rail).equivalent_conicity
+    dK, dD = np.zeros_like(solid.K), np.zeros_like(solid.D1)
+    names = solid.coordinate_names
+    for w in range(1, 5):
+        y, psi = names.index(f"wheelset{w}.y"), names.index(f"wheelset{w}.yaw")
+        dK[psi, y] = 2 * c.f11 * ge * c.e0 / c.r0
+        dD[psi, psi] = 2 * c.f11 * c.e0 ** 2
+    np.testing.assert_allclose(solid.K - indep.K, dK, atol=1e-6 * np.abs(solid.K).max())
+    np.testing.assert_allclose(solid.D1 - indep.D1, dD, atol=1e-9 * np.abs(solid.D1).max())
+    np.testing.assert_array_equal(solid.M, indep.M)
+
+
+def test_jakobs_articulations_are_shared_points():
+    """Consecutive carbodies of a Jakobs set move their shared articulation point together
+    (lateral and vertical), and that point is the natural coordinate art<j>."""
+    m = raildyn.assemble(parse(jakobs_3()))
+    red = m.reduction
+    names = m.coordinate_names
+    for k in (1, 2):
+        a, _ = red.marker_rows(f"car {k}", "front")
+        b, _ = red.marker_rows(f"car {k + 1}", "rear")
+        np.testing.assert_allclose(a[1:], b[1:], atol=1e-13)
+        e = np.zeros(len(names))
+        e[names.index(f"art{k + 1}.y")] = 1.0
+        np.testing.assert_allclose(a[1], e, atol=1e-13)
+    # the relative yaw of the two cars is free (a spherical joint): their yaws differ
+    ya, _ = red.rotation_rows("car 1")
+    yb, _ = red.rotation_rows("car 2")
+    assert not np.allclose(ya[2], yb[2])

@@ -202,6 +202,14 @@ VEHICLE = Table({
                           "articulation", minimum=0.0, maximum=15.0, default=0.0),
 }, doc="a vehicle type")
 
+#: Keys of a [vehicle_types.*] entry each kind takes (a key of another kind is an error).
+_VEHICLE_KEYS = {
+    "bogie_car": {"kind", "carbody", "bogie", "secondary", "bogie_spacing", "coupler_height"},
+    "jakobs_set": {"kind", "carbodies", "bogies", "secondary", "intercar", "articulation_height",
+                   "end_overhang", "coupler_height"},
+    "articulated_set": {"kind"},
+}
+
 CONSIST_SCHEMA = Table({
     "name": Field("str", "", "a name for reports", default="consist"),
     "consist": ListOf(Field("str", "", "vehicle type name, or 'name*count'"),
@@ -533,6 +541,15 @@ def _parse_consist(raw: Mapping[str, Any], source: str | None) -> Consist:
             bump_stop=dict(s["bump_stop"]) if s["bump_stop"] else None)
     bodies = {n: CarbodyType(name=n, **c) for n, c in (d["carbody_types"] or {}).items()}
 
+    for n, given in (own.get("vehicle_types") or {}).items():
+        wrong = sorted(set(given) - _VEHICLE_KEYS[vt[n]["kind"]])
+        if wrong:
+            raise InputError(f"vehicle_types.{n}.{wrong[0]}", f"does not apply to a "
+                             f"{vt[n]['kind']!r}; it takes "
+                             f"{', '.join(sorted(_VEHICLE_KEYS[vt[n]['kind']] - {'kind'}))}"
+                             if vt[n]["kind"] != "articulated_set" else
+                             "does not apply to an 'articulated_set', which is described by "
+                             "the file's top-level composition, cars, running_gears, ...")
     vehicles, x0 = [], 0.0
     train = None
     for i, n in enumerate(names):
