@@ -4,7 +4,9 @@ the linear :class:`~raildyn.model.linear_model.Model` (``docs/architecture.md``)
 Every builder ends in :func:`model_from_topology`, which eliminates the constraints, makes the
 bodies' elements, finds the static wheel loads and builds the connections' elements from the
 element registry (:mod:`raildyn.model.kinds`). Vehicle kinds: :mod:`.talgo` (the thesis's
-articulated set of single-axle running gears).
+articulated set of single-axle running gears), :mod:`.bogie` (a car on two bogies),
+:mod:`.jakobs` (a Jakobs-bogie set), put together with couplers by :mod:`.consist`
+(``docs/vehicles.md``).
 """
 
 from __future__ import annotations

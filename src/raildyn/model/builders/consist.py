@@ -114,8 +114,11 @@ def consist_topology(consist: Consist) -> Topology:
             conns += [dataclasses.replace(cn, params=check_params(cn.kind, cn.params,
                                                                   cn.path or cn.name))
                       for cn in p.connections]
-        coords += [q for _, q in sorted(p.coords, key=lambda t: t[0])] if not isinstance(
-            v, ArticulatedSet) else [q for _, q in p.coords]
+        # a bogie car's or Jakobs set's coordinates by position (banded matrices); the
+        # articulated set keeps its own order (y, z, φ, u: its builder's, unchanged)
+        ordered = p.coords if isinstance(v, ArticulatedSet) else sorted(p.coords,
+                                                                        key=lambda t: t[0])
+        coords += [q for _, q in ordered]
     conns = [dataclasses.replace(cn, params=check_params(cn.kind, cn.params, cn.path))
              if cn.kind == "coupler" else cn for cn in conns]
     bodies = as_bodies(bodies)

@@ -24,7 +24,8 @@ from ..topology import BODY_DOFS, Body, Connection, Constraint, Coordinate, Mark
 from ..track_inputs import track_rows
 
 __all__ = ["BodyDraft", "Part", "coordinate_name", "own_coordinates", "wheelset_constraints",
-           "bogie_part", "secondary_connections", "CATEGORIES"]
+           "bogie_part", "secondary_connections", "as_bodies", "station_offset_rows",
+           "CATEGORIES"]
 
 #: Motion categories of the bodies' degrees of freedom (y, z, roll, pitch, yaw), for mode
 #: labels (``linear.modal.label_modes``): a wheelset's roll follows its lateral displacement.
