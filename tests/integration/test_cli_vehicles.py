@@ -39,3 +39,14 @@ def test_modes_table_output(capsys):
     assert main(["modes", str(EXAMPLES / "cooperrider_car.toml"), "--speed", "40"]) == 0
     text = capsys.readouterr().out
     assert "23 independent coordinates" in text
+
+
+def test_sensitivity_on_a_bogie_car(capsys):
+    """`raildyn sensitivity` on the Cooperrider car above its critical speed: more secondary
+    lateral damping stabilises its hunting (dσ/dp < 0)."""
+    assert main(["sensitivity", str(EXAMPLES / "cooperrider_car.toml"), "--speed", "110",
+                 "--param", "secondary_types.cooperrider.cy", "--mode", "max_real_part",
+                 "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["eigenvalue"][0] > 0.0                       # above 108.4 m/s: unstable
+    assert out["sensitivities"]["secondary_types.cooperrider.cy"]["dsigma_dp"] < 0.0
