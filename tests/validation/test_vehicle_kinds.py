@@ -280,3 +280,21 @@ def test_jakobs_articulations_are_shared_points():
     ya, _ = red.rotation_rows("car 1")
     yb, _ = red.rotation_rows("car 2")
     assert not np.allclose(ya[2], yb[2])
+
+
+def test_a_power_car_at_the_rear_only_leaves_the_leading_end_divergence():
+    """With one power car at the rear, the front (leading) end keeps the free-end law eq. 5.4
+    and the free set's divergence: the same growth rate at 50 m/s as the free set's (it is a
+    mode of the leading end), while the rear end now follows the bisector law."""
+    d = read_toml(HEADS)
+    d["consist"], d["couplings"] = ["power_car", "talgo"], ["drawbar"]
+    m = raildyn.assemble(parse(d))
+    red = m.reduction
+    T = red.T
+    np.testing.assert_allclose(T[red.index[("rodal 14", "yaw")]],
+                               1.5 * T[red.index[("car 13", "yaw")]]
+                               - 0.5 * T[red.index[("car 12", "yaw")]], atol=1e-14)
+    lam = raildyn.modes(m, speed=50.0).eigenvalues
+    free = raildyn.modes(raildyn.load(EXAMPLES / "talgo_like_13.toml"), speed=50.0).eigenvalues
+    grow = lam[np.abs(lam.imag) < 1e-6].real.max()
+    assert grow == pytest.approx(free[np.abs(free.imag) < 1e-6].real.max(), rel=0.02)
