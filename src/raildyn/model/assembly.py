@@ -16,6 +16,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..spec.train import Rig, Train
+from ..spec.vehicles import Consist
+from .builders.consist import assemble_consist
 from .builders.rig import assemble_rig
 from .builders.talgo import assemble_talgo
 from .coordinates import TrainCoordinates
@@ -86,6 +88,8 @@ def assemble(description: Train | Rig) -> Model:
     """Assemble the model of a train or rig description."""
     if isinstance(description, Rig):
         return assemble_rig(description)
+    if isinstance(description, Consist):     # bogie cars, Jakobs sets, power cars
+        return assemble_consist(description)
     if not isinstance(description, Train):   # simplified lateral model, thesis §5.7
         from ..lateral.assembly import assemble_lateral
         return assemble_lateral(description)

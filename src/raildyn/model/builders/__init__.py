@@ -4,7 +4,9 @@ the linear :class:`~raildyn.model.linear_model.Model` (``docs/architecture.md``)
 Every builder ends in :func:`model_from_topology`, which eliminates the constraints, makes the
 bodies' elements, finds the static wheel loads and builds the connections' elements from the
 element registry (:mod:`raildyn.model.kinds`). Vehicle kinds: :mod:`.talgo` (the thesis's
-articulated set of single-axle running gears).
+articulated set of single-axle running gears), :mod:`.bogie` (a car on two bogies),
+:mod:`.jakobs` (a Jakobs-bogie set), put together with couplers by :mod:`.consist`
+(``docs/vehicles.md``).
 """
 
 from __future__ import annotations
@@ -142,9 +144,12 @@ def model_from_topology(description, topology: Topology, *, contact, geometry,
     for i, c in enumerate(topology.connections):
         if c.kind != "wheel_rail_contact":
             built[i] = build_elements([c], ctx0)
+    # couplers are assembled unstrained between vehicles standing on their own suspension:
+    # they carry no weight (the consist's load distribution is each vehicle's own)
+    carrying = [e for i, v in built.items() if topology.connections[i].kind != "coupler"
+                for e in v]
     loads = (np.asarray(loads, float) if loads is not None
-             else static_wheel_loads(red, bodies + [e for v in built.values() for e in v],
-                                     gravity))
+             else static_wheel_loads(red, bodies + carrying, gravity))
     ctx = BuildContext(red, contact, geometry, loads, solid)
     for i, c in enumerate(topology.connections):
         if i not in built:
