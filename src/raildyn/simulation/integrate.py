@@ -233,6 +233,20 @@ def _check_events(system, x, diag_w, diag_r, ev, state, dt, t=None):
                      + _where(system, j, t))
 
 
+def _stop(system, x, diag_w, diag_r, ev, state, dt, t):
+    """The stop events the system declares (``system.stop_events``: objects with ``name``
+    and ``check(system, x, wheel, body, events, state, dt, t) -> (kind, message) | None``),
+    checked in order; a system that declares none gets :func:`_check_events`."""
+    declared = getattr(system, "stop_events", None)
+    if declared is None:
+        return _check_events(system, x, diag_w, diag_r, ev, state, dt, t=t)
+    for event in declared:
+        stop = event.check(system, x, diag_w, diag_r, ev, state, dt, t)
+        if stop:
+            return stop
+    return None
+
+
 def integrate(system: NonlinearSystem, x0, t_end: float, *, method: str = "cvode",
               output_rate: float = 100.0, events=None, rtol: float = 1e-6,
               atol: float | None = None, progress: bool = False, max_step: float = 0.0,
@@ -284,6 +298,8 @@ def integrate(system: NonlinearSystem, x0, t_end: float, *, method: str = "cvode
     x0 = np.asarray(x0, dtype=float)
     if x0.shape != (system.n_states,):
         raise InputError("x0", f"has shape {x0.shape}; the system has {system.n_states} states")
+    if hasattr(system, "reset"):
+        system.reset()          # a system's own warm-start memory (e.g. TopologySystem)
     if isinstance(system, NonlinearSystem):
         # the kernel keeps warm starts (normal forces, creep slopes) between calls: start
         # every run from the same memory so that a run is reproducible
@@ -362,7 +378,7 @@ def integrate(system: NonlinearSystem, x0, t_end: float, *, method: str = "cvode
                 break
             dw, dr = record(k, np.asarray(y, float).ravel())
             k_done = k + 1
-            stop = _check_events(system, X[k], dw, dr, ev, state, dt, t=times[k])
+            stop = _stop(system, X[k], dw, dr, ev, state, dt, times[k])
             if stop:
                 status, message = stop
                 break

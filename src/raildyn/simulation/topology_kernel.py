@@ -1,0 +1,708 @@
+"""One compiled nonlinear kernel for any topology (``docs/architecture.md``, "Topology").
+
+The kernel reads the element table of a :class:`~raildyn.model.topology.Topology` reduced by
+:func:`~raildyn.model.topology.eliminate` — bodies, force elements between markers, the
+eliminated constraints — as **named data**: one :data:`KernelData` named tuple whose fields
+are listed, with their meaning, in :data:`LAYOUT` (a test checks the two agree). It follows
+the laws of the Talgo kernel (:mod:`raildyn.simulation.nonlinear`, whose module docstring
+states them and their sources), written once per element kind.
+
+Body degrees of freedom
+-----------------------
+The body degrees of freedom b (:data:`raildyn.model.topology.BODY_DOFS` of every body, the
+reduction's order) are ``b = T′ q + b_off(t)``: T′ is the reduction's T without the rows of
+the degrees of freedom of the contact constraints (``Constraint.kind == "contact"``: each
+wheelset's or rodal's vertical z and roll φ); those are given instead by the rigid contact
+functions of the contact table, ``z = Γw(u)``, ``φ = Γθ(u)``, u the body's lateral
+displacement (the rows of :func:`raildyn.simulation.system.kernel_table`, evaluated as the
+Talgo kernel does), with ż = Γw′ u̇, z̈ = Γw′ ü + Γw″ u̇². The contact body's mass on u is
+then m(1 + Γw′²) + I_x Γθ′² (projected on q through the row t of u in T′), and its velocity
+term (m Γw′Γw″ + I_x Γθ′Γθ″) u̇² is a generalised force.
+
+Elements
+--------
+Every connection's element has local coordinates ``d = L b`` (``L``: the rows its kind's
+``build`` returns, computed over the body degrees of freedom themselves) and its compiled law
+(:mod:`raildyn.model.kind_laws`) gives the local forces f; the body forces are ``F = −Lᵀ f``
+and the generalised forces ``Q = T′ᵀ F`` plus, for the contact bodies, ``tᵀ (Γw′ F_z + Γθ′ F_φ)``.
+A marker with ``roll = "track"`` does not see its body's roll (the thesis's §5.6.2
+simplification), but the element's moment still acts on the body: on a contact body it goes
+into the roll row of the normal forces (the Talgo kernel's convention), elsewhere into the
+track.
+
+Wheel–rail contact
+------------------
+Per contact body, the Talgo kernel's per-running-gear contact code, copied once here
+(:func:`_contact_forces`; factoring it out of the Talgo kernel would have changed that
+kernel's compiled code paths): normal forces from the vertical and roll rows of the
+eliminated z, φ as multipliers, creepages (:func:`raildyn.contact.creepage.contact_creepages_nb`),
+Hertz ellipse, the creep law by number, solid axle (spin V/r_c, longitudinal creep) or
+independent wheels (X = 0), solved by the same Newton iteration on the two normal forces.
+
+Track frames (curves and transitions)
+-------------------------------------
+Each body is measured in the track frame at its own station s_b = s_rear + x_b + V t (x_b
+its position along the train, :attr:`Body.x`): y_b laterally from the track centre line
+there, ψ_b from the track heading αz(s_b), φ_b from the cant αx(s_b). Re-expressing a body's
+degrees of freedom in the frame at another station s_m (a marker's station
+s_m = s_b + x_marker, or the reference station of a constraint) adds
+
+    δy = Y(s_b; s_m) − (αx(s_b) − αx(s_m)) H_b,   δφ = αx(s_b) − αx(s_m),
+    δψ = αz(s_b) − αz(s_m),   δz = δχ = 0,
+
+with Y(s_b; s_m) = ∫_{s_m}^{s_b} (αz(s) − αz(s_m)) ds the lateral position of the track point
+s_b in the frame at s_m (½ κ Δs² on an arc; Simpson's rule with the mid-point, exact on arcs
+and clothoids) and H_b the body's reference height above the rail plane (the frames roll
+about the track centre line in the rail plane). A marker at x_m then sits at
+``y_b + ψ_b x_m − φ_b z_m − ½ κ x_m²`` from the track under it (the versine), and two bodies'
+relative yaw and roll seen by an element gain κ Δs and Δcant. Element deflections: each
+entry of L acting on body B's degree of freedom k at marker station s_m gains ``L δ_k``;
+constraints and coordinates (linear in the body degrees of freedom, written for one frame)
+are written in the frame of the first body of their terms, so that their rows over the
+other bodies gain the same δ: with A the matrix of :func:`~raildyn.model.topology.eliminate`
+and o(t) these row offsets, ``b_off = −A⁻¹ o``, with its rates and accelerations
+(V d/ds, V² d²/ds²; the inertia of b̈_off is a load on the bodies). The frames' loads on every
+body are the Talgo kernel's: −m a_nc laterally (a_nc = V²κ cos αx + g sin αx), gravity on the
+canted track m (V²κ sin αx − g cos αx) vertically, −I_x α̈x and −I_z α̈z. Coriolis terms of the
+relative motion and the product of the frame rates with small velocities are neglected, as
+in the Talgo kernel. Deviations from the Talgo kernel on curves (it measures the cars in the
+frames of their couplings): the car's frame loads are taken at its centre instead of as the
+mean over its two couplings (equal on arcs and on clothoids to first order in the cant).
+
+Not (yet) on this kernel: track irregularities and kinks, the Nishimura air spring, the
+carbody's gravitational roll option, the offsets of ``roll = "track"`` markers away from
+their body's station; :class:`raildyn.simulation.topology_system.TopologySystem` refuses them.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import namedtuple
+
+import numba
+
+from ..contact.creep import creep_forces_by_id_with_coefficients
+from ..contact.creepage import contact_creepages_nb
+from ..contact.hertz import hertz_contact_nb
+from ..contact.kalker import kalker_coefficients_nb
+from ..model.kind_laws import element_law
+from ..track.alignment import angles_by_distance_into
+from .nonlinear import _ppoly_into, band_cholesky, band_solve
+
+__all__ = ["LAYOUT", "KernelData", "rhs", "jacobian", "DIAG_WHEEL", "DIAG_BODY"]
+
+DIAG_WHEEL = ("Q", "Y", "N", "contact_angle", "xi", "eta", "spin", "X", "T", "M", "a", "b")
+"""Columns of the per-wheel diagnostics (n_contact, 2, 12): the Talgo kernel's."""
+DIAG_BODY = ("w", "theta", "psi", "a_nc", "u_contact")
+"""Columns of the per-contact-body diagnostics (n_contact, 5): the Talgo kernel's."""
+
+# contact-table columns (raildyn.simulation.nonlinear, kernel_table)
+_W, _TH, _GL, _RL, _EL, _CXL, _CYL, _W1, _TH1 = 0, 1, 3, 5, 7, 13, 15, 17, 18
+
+LAYOUT = (
+    # sizes
+    ("nq", "number of independent coordinates q"),
+    ("nb", "number of body degrees of freedom b"),
+    ("ns", "number of internal states"),
+    ("n_ct", "number of contact bodies (wheelsets, rodales)"),
+    ("n_el", "number of force elements"),
+    # state layout
+    ("pos_q", "state index of each q"),
+    ("pos_v", "state index of each q̇"),
+    ("pos_s", "state index of each internal state (length ≥ 1)"),
+    # kinematics b = T′ q + b_off
+    ("t_ptr", "CSR row pointers of T′ (nb + 1)"),
+    ("t_idx", "CSR columns (q) of T′"),
+    ("t_val", "CSR values of T′"),
+    ("g_ptr", "CSR row pointers of −A⁻¹ restricted to the offset rows (nb + 1)"),
+    ("g_idx", "CSR columns (offset rows)"),
+    ("g_val", "CSR values"),
+    ("or_ptr", "pointers of the terms of each offset row (n_off + 1)"),
+    ("or_pair", "frame pair of each term"),
+    ("or_dof", "body dof (0 y … 4 yaw) of each term"),
+    ("or_coef", "coefficient of each term"),
+    # track frames
+    ("pt_x", "positions along the train of the frame points [m]"),
+    ("pair_b", "point of the body's station of each frame pair"),
+    ("pair_m", "point of the other station of each frame pair"),
+    ("pair_mid", "mid point of each frame pair"),
+    ("pair_h", "body reference height above the rail plane of each pair [m]"),
+    ("s_rear", "track position of the train's x = 0 at t = 0 [m]"),
+    ("trk_s_start", "alignment: segment starts [m]"),
+    ("trk_kappa0", "alignment: curvature at segment start [1/m]"),
+    ("trk_dkappa", "alignment: curvature slope [1/m²]"),
+    ("trk_cross0", "alignment: cross level at segment start [m]"),
+    ("trk_dcross", "alignment: cross-level slope [-]"),
+    ("trk_heading0", "alignment: heading at segment start [rad]"),
+    ("trk_contact_distance", "alignment: 2 e0 [m]"),
+    # bodies
+    ("body_pt", "frame point of each body's station"),
+    ("body_dof", "(n_bodies, 5) index in b of y, z, roll, pitch, yaw (−1: held)"),
+    ("body_mass", "mass of each body [kg]"),
+    ("body_inertia", "(n_bodies, 3) Ix, Iy, Iz [kg m²]"),
+    ("body_gyro", "spin inertia / wheel radius of each body [kg m]"),
+    # contact bodies
+    ("ct_body", "body of each contact body"),
+    ("ct_solid", "1 solid axle, 0 independent wheels"),
+    # elements
+    ("el_law", "compiled law number (raildyn.model.kind_laws.LAW_IDS)"),
+    ("el_row", "pointers of each element's local rows (n_el + 1)"),
+    ("el_par", "offset of each element's parameters in par"),
+    ("el_state", "offset of each element's internal states"),
+    ("par", "all elements' law parameters"),
+    ("l_ptr", "CSR row pointers of L (local rows over b)"),
+    ("l_idx", "CSR columns (b) of L"),
+    ("l_val", "CSR values of L"),
+    ("l_pair", "frame pair of each entry of L (−1: none)"),
+    ("l_dof", "body dof (0 … 4) of each entry of L"),
+    ("x_ptr", "CSR row pointers of the reaction-only rows (roll = 'track' markers)"),
+    ("x_idx", "CSR columns of the reaction-only rows"),
+    ("x_val", "CSR values of the reaction-only rows"),
+    # mass
+    ("mband0", "constant mass matrix T′ᵀ M_b T′ in band storage of the permuted order"),
+    ("bw", "half bandwidth of the mass matrix"),
+    ("perm", "permuted order of q for the mass solve"),
+    ("iperm", "inverse of perm"),
+    # physics constants
+    ("speed", "V [m/s]"),
+    ("gravity", "g [m/s²]"),
+    ("mode", "contact model: 0 table, 1 Joly"),
+    ("creep_law", "creep law number (raildyn.contact.creep LAW_IDS; 0 none)"),
+    ("r0", "nominal rolling radius [m]"),
+    ("e0", "half distance of the contact points [m]"),
+    ("estar", "E / (2 (1 − ν²)) [Pa]"),
+    ("shear", "G [Pa]"),
+    ("poisson", "ν [-]"),
+    ("mu", "friction coefficient [-]"),
+    ("correction", "Kalker coefficient factor [-]"),
+    ("kappa", "Joly: roll slope ∂θ/∂u [rad/m]"),
+    ("w_uu", "Joly: ∂²w/∂u² [1/m]"),
+    ("w_psipsi", "Joly: ∂²w/∂ψ² [m/rad²]"),
+    ("gamma_slope", "Joly: ∂γ/∂u [rad/m]"),
+    ("conicity", "Joly: equivalent conicity [-]"),
+    ("gamma0", "Joly: nominal contact angle [rad]"),
+    ("f11", "Kalker f11 [N]"),
+    ("f22", "Kalker f22 [N]"),
+    ("f23", "Kalker f23 [N m]"),
+    ("f33", "Kalker f33 [N m²]"),
+    ("spin_radius", "rolling radius of a centred solid axle [m]"),
+    ("tab_x0", "contact table: first u [m]"),
+    ("tab_dx", "contact table: u step [m]"),
+    ("tab_c", "contact table: cubic coefficients (4, n, 19)"),
+    # work arrays (written by the kernel)
+    ("w_q", "q"), ("w_v", "q̇"), ("w_s", "internal states"), ("w_sdot", "their rates"),
+    ("w_Q", "generalised forces"), ("w_acc", "accelerations (permuted order)"),
+    ("w_B", "mass band / Cholesky factor"), ("w_b", "b"), ("w_bd", "ḃ"),
+    ("w_boffdd", "b̈_off"), ("w_F", "body forces"), ("w_Fr", "reaction-only body forces"),
+    ("w_off", "offset rows o"), ("w_offd", "ȯ"), ("w_offdd", "ö"),
+    ("w_delta", "(n_pairs, 5) δ"), ("w_deltad", "δ̇"), ("w_deltadd", "δ̈"),
+    ("w_ps", "track positions of the frame points"), ("w_ang", "(6, n_pts) frame angles"),
+    ("w_d", "local deflections"), ("w_dd", "local rates"), ("w_f", "local forces"),
+    ("w_ct", "(n_ct, 8) contact geometry: u, u̇, Γw′, Γw″, Γθ′, Γθ″, w_ψ, m_var"),
+    ("w_gval", "table values"), ("w_gder", "table derivatives"),
+    ("w_wk", "per-wheel contact scratch (32)"),
+    ("w_N", "(n_ct, 2) normal forces of the last call"),
+    ("w_dT", "(n_ct, 2) dT/dN of the last call"),
+    ("diag_w", "(n_ct, 2, 12) wheel diagnostics (DIAG_WHEEL)"),
+    ("diag_r", "(n_ct, 5) contact-body diagnostics (DIAG_BODY)"),
+)
+
+KernelData = namedtuple("KernelData", [name for name, _ in LAYOUT])
+"""The kernel's named data (fields and meaning: :data:`LAYOUT`)."""
+
+
+@numba.njit(cache=True)
+def _wheel_creep(N, wk, o, D, solid):
+    """Creep forces (X, T, M) and Hertz semi-axes (a, b) of one wheel at normal force N (the
+    Talgo kernel's ``_wheel_creep`` with named data): ``wk[o:o + 12]`` the wheel's geometry
+    and creepages, ``wk[24 + 4 o / 12:][:4]`` Kalker's C11 … C33."""
+    xi = wk[o + 6]
+    eta = wk[o + 7]
+    sp = wk[o + 8]
+    law = D.creep_law
+    if D.mode == 0:
+        c = N ** (1.0 / 3.0) if N > 0.0 else 0.0
+        ha = wk[o + 9] * c
+        hb = wk[o + 10] * c
+        oc = 24 + (o // 12) * 4
+        X, T, M = creep_forces_by_id_with_coefficients(law, wk[oc], wk[oc + 1], wk[oc + 2],
+                                                       wk[oc + 3], xi, eta, sp, N, ha, hb,
+                                                       D.shear, D.mu, D.correction,
+                                                       solid == 0)
+        return X, T, M, ha, hb
+    on = 1.0 if law != 0 else 0.0
+    X = -on * D.f11 * xi if solid == 1 else 0.0
+    T = on * (-D.f22 * eta - D.f23 * sp)
+    M = on * (D.f23 * eta - D.f33 * sp)
+    return X, T, M, 0.0, 0.0
+
+
+@numba.njit(cache=True)
+def _frames(t, D, static):
+    """Frame angles at every frame point and the δ of every frame pair (module docstring)."""
+    V = D.speed
+    ps = D.w_ps
+    for p in range(ps.shape[0]):
+        ps[p] = D.s_rear + D.pt_x[p] + V * t
+    ang = D.w_ang
+    angles_by_distance_into(ps, D.trk_s_start, D.trk_kappa0, D.trk_dkappa, D.trk_cross0,
+                            D.trk_dcross, D.trk_heading0, D.trk_contact_distance, ang)
+    V2 = V * V
+    for k in range(D.pair_b.shape[0]):
+        b = D.pair_b[k]
+        m = D.pair_m[k]
+        mid = D.pair_mid[k]
+        H = D.pair_h[k]
+        ds = ps[b] - ps[m]
+        daz = ang[2, b] - ang[2, m]
+        dax = ang[3, b] - ang[3, m]
+        Y = ds / 6.0 * (4.0 * (ang[2, mid] - ang[2, m]) + daz)
+        D.w_delta[k, 0] = Y - dax * H
+        D.w_delta[k, 2] = dax
+        D.w_delta[k, 4] = daz
+        Yd = V * (daz - ang[0, m] * ds)
+        daxd = V * (ang[4, b] - ang[4, m])
+        D.w_deltad[k, 0] = Yd - daxd * H
+        D.w_deltad[k, 2] = daxd
+        D.w_deltad[k, 4] = V * (ang[0, b] - ang[0, m])
+        Ydd = V2 * (ang[0, b] - ang[0, m] - ang[1, m] * ds)
+        daxdd = V2 * (ang[5, b] - ang[5, m])
+        D.w_deltadd[k, 0] = Ydd - daxdd * H
+        D.w_deltadd[k, 2] = daxdd
+        D.w_deltadd[k, 4] = V2 * (ang[1, b] - ang[1, m])
+
+
+@numba.njit(cache=True)
+def _contact_geometry(D, c, u, ud, psi):
+    """Γw, Γθ and their derivatives at u (table or Joly): (w, w1, w2, th, th1, th2, w_ψ)."""
+    if D.mode == 0:
+        _ppoly_into(D.w_gval, D.w_gder, D.tab_x0, D.tab_dx, D.tab_c, u)
+        g = D.w_gval
+        return (g[_W], g[_W1], D.w_gder[_W1], g[_TH], g[_TH1], D.w_gder[_TH1], 0.0)
+    return (0.5 * D.w_uu * u * u + 0.5 * D.w_psipsi * psi * psi, D.w_uu * u, D.w_uu,
+            D.kappa * u, D.kappa, 0.0, D.w_psipsi * psi)
+
+
+@numba.njit(cache=True)
+def _forces(t, x, D, static, want_diag, xdot):
+    """Generalised forces Q (``D.w_Q``) and internal-state rates (``D.w_sdot``) at (t, x);
+    returns the number of wheels with a negative normal force. ``want_diag`` 1 fills the
+    diagnostics, −1 also uses the accelerations in ``xdot`` for the normal forces."""
+    V = D.speed
+    g = D.gravity
+    nq = D.nq
+    nb = D.nb
+    q = D.w_q
+    v = D.w_v
+    for i in range(nq):
+        q[i] = x[D.pos_q[i]]
+        v[i] = 0.0 if static else x[D.pos_v[i]]
+        D.w_Q[i] = 0.0
+    for i in range(D.ns):
+        D.w_s[i] = x[D.pos_s[i]]
+        D.w_sdot[i] = 0.0
+    _frames(t, D, static)
+    ang = D.w_ang
+    # offset rows and the body degrees of freedom
+    for r in range(D.or_ptr.shape[0] - 1):
+        o = 0.0
+        od = 0.0
+        odd = 0.0
+        for k in range(D.or_ptr[r], D.or_ptr[r + 1]):
+            pr = D.or_pair[k]
+            dof = D.or_dof[k]
+            cf = D.or_coef[k]
+            o += cf * D.w_delta[pr, dof]
+            od += cf * D.w_deltad[pr, dof]
+            odd += cf * D.w_deltadd[pr, dof]
+        D.w_off[r] = o
+        D.w_offd[r] = od
+        D.w_offdd[r] = odd
+    b = D.w_b
+    bd = D.w_bd
+    for i in range(nb):
+        s = 0.0
+        sd = 0.0
+        for k in range(D.t_ptr[i], D.t_ptr[i + 1]):
+            s += D.t_val[k] * q[D.t_idx[k]]
+            sd += D.t_val[k] * v[D.t_idx[k]]
+        sdd = 0.0
+        for k in range(D.g_ptr[i], D.g_ptr[i + 1]):
+            s += D.g_val[k] * D.w_off[D.g_idx[k]]
+            sd += D.g_val[k] * D.w_offd[D.g_idx[k]]
+            sdd += D.g_val[k] * D.w_offdd[D.g_idx[k]]
+        b[i] = s
+        bd[i] = sd
+        D.w_boffdd[i] = sdd
+        D.w_F[i] = 0.0
+        D.w_Fr[i] = 0.0
+    # contact bodies: z, roll from the rigid contact functions
+    for c in range(D.n_ct):
+        dof = D.body_dof[D.ct_body[c]]
+        u = b[dof[0]]
+        ud = bd[dof[0]]
+        psi = b[dof[4]]
+        w, w1, w2, th, th1, th2, wpsi = _contact_geometry(D, c, u, ud, psi)
+        b[dof[1]] = w
+        b[dof[2]] = th
+        bd[dof[1]] = w1 * ud
+        bd[dof[2]] = th1 * ud
+        D.w_boffdd[dof[1]] = 0.0
+        D.w_boffdd[dof[2]] = 0.0
+        ct = D.w_ct[c]
+        ct[0] = u
+        ct[1] = ud
+        ct[2] = w1
+        ct[3] = w2
+        ct[4] = th1
+        ct[5] = th2
+        ct[6] = wpsi
+        bi = D.ct_body[c]
+        ct[7] = D.body_mass[bi] * w1 * w1 + D.body_inertia[bi, 0] * th1 * th1
+    F = D.w_F
+    # bodies: frame loads, inertia of the offsets' accelerations, spinning wheels
+    for bi in range(D.body_pt.shape[0]):
+        p = D.body_pt[bi]
+        dof = D.body_dof[bi]
+        m = D.body_mass[bi]
+        Ix = D.body_inertia[bi, 0]
+        Iy = D.body_inertia[bi, 1]
+        Iz = D.body_inertia[bi, 2]
+        ax = ang[3, p]
+        sy = -(V * V * ang[0, p] * math.cos(ax) + g * math.sin(ax))
+        sz = V * V * ang[0, p] * math.sin(ax) - g * math.cos(ax)
+        if dof[0] >= 0:
+            F[dof[0]] += m * (sy - D.w_boffdd[dof[0]])
+        if dof[1] >= 0:
+            F[dof[1]] += m * (sz - D.w_boffdd[dof[1]])
+        if dof[2] >= 0:
+            F[dof[2]] -= Ix * (V * V * ang[5, p] + D.w_boffdd[dof[2]])
+        if dof[3] >= 0:
+            F[dof[3]] -= Iy * D.w_boffdd[dof[3]]
+        if dof[4] >= 0:
+            F[dof[4]] -= Iz * (V * V * ang[1, p] + D.w_boffdd[dof[4]])
+        gy = D.body_gyro[bi]
+        if gy > 0.0 and dof[2] >= 0 and dof[4] >= 0:
+            # angular momentum Iy V/r0 of the wheels: roll Iy Ω (ψ̇ + α̇z), yaw −Iy Ω (φ̇ + α̇x)
+            F[dof[2]] += gy * V * (bd[dof[4]] + V * ang[0, p])
+            F[dof[4]] -= gy * V * (bd[dof[2]] + V * ang[4, p])
+    # force elements
+    d = D.w_d
+    dd = D.w_dd
+    f = D.w_f
+    for e in range(D.n_el):
+        r0 = D.el_row[e]
+        m = D.el_row[e + 1] - r0
+        for li in range(m):
+            row = r0 + li
+            s = 0.0
+            sd = 0.0
+            for k in range(D.l_ptr[row], D.l_ptr[row + 1]):
+                col = D.l_idx[k]
+                val = D.l_val[k]
+                s += val * b[col]
+                sd += val * bd[col]
+                pr = D.l_pair[k]
+                if pr >= 0:
+                    s += val * D.w_delta[pr, D.l_dof[k]]
+                    sd += val * D.w_deltad[pr, D.l_dof[k]]
+            d[li] = s
+            dd[li] = sd
+        element_law(D.el_law[e], d, dd, m, D.par, D.el_par[e], D.w_s, D.el_state[e], f,
+                    D.w_sdot)
+        for li in range(m):
+            row = r0 + li
+            fl = f[li]
+            for k in range(D.l_ptr[row], D.l_ptr[row + 1]):
+                F[D.l_idx[k]] -= D.l_val[k] * fl
+            for k in range(D.x_ptr[row], D.x_ptr[row + 1]):
+                D.w_Fr[D.x_idx[k]] -= D.x_val[k] * fl
+    # generalised forces of the body forces (contact rows excepted: their T′ rows are empty)
+    Q = D.w_Q
+    for i in range(nb):
+        fi = F[i]
+        for k in range(D.t_ptr[i], D.t_ptr[i + 1]):
+            Q[D.t_idx[k]] += D.t_val[k] * fi
+    nlift = 0
+    for c in range(D.n_ct):
+        nlift += _contact_forces(t, D, c, want_diag, xdot, static)
+    return nlift
+
+
+@numba.njit(cache=True)
+def _contact_forces(t, D, c, want_diag, xdot, static):
+    """Contact body c: the generalised forces of its eliminated z, φ and of the wheel–rail
+    forces (the Talgo kernel's per-rodal contact code, module docstring)."""
+    V = D.speed
+    g = D.gravity
+    bi = D.ct_body[c]
+    dof = D.body_dof[bi]
+    iy = dof[0]
+    iz = dof[1]
+    ir = dof[2]
+    iw = dof[4]
+    b = D.w_b
+    bd = D.w_bd
+    F = D.w_F
+    Fr = D.w_Fr
+    Q = D.w_Q
+    ct = D.w_ct[c]
+    u = ct[0]
+    ud = ct[1]
+    w1 = ct[2]
+    w2 = ct[3]
+    th1 = ct[4]
+    th2 = ct[5]
+    wpsi = ct[6]
+    mr = D.body_mass[bi]
+    Ixr = D.body_inertia[bi, 0]
+    w = b[iz]
+    th = b[ir]
+    thd = bd[ir]
+    wd = bd[iz]
+    psi = b[iw]
+    p = D.body_pt[bi]
+    ang = D.w_ang
+    axd = V * ang[4, p]
+    azd = V * ang[0, p]
+    psid = bd[iw]
+    solid = D.ct_solid[c]
+    # through the eliminated z, φ (Γ′) and the velocity terms
+    qu = w1 * F[iz] + th1 * F[ir] - (mr * w1 * w2 + Ixr * th1 * th2) * ud * ud
+    qpsi = wpsi * F[iz]
+    uddc = 0.0
+    if want_diag < 0:
+        for k in range(D.t_ptr[iy], D.t_ptr[iy + 1]):
+            uddc += D.t_val[k] * xdot[D.pos_v[D.t_idx[k]]]
+    # vertical and roll rows of the eliminated w, θ (multipliers, eq. 5.19)
+    Rw = mr * (w2 * ud * ud + w1 * uddc) - (F[iz] + Fr[iz])
+    Rt = Ixr * (th2 * ud * ud + th1 * uddc) - (F[ir] + Fr[ir])
+    wk = D.w_wk
+    gv = D.w_gval
+    if D.mode == 0:     # the table row of this body (the geometry pass ran over all of them)
+        _ppoly_into(gv, D.w_gder, D.tab_x0, D.tab_dx, D.tab_c, u)
+    for wi in range(2):
+        side = 1.0 if wi == 0 else -1.0
+        o = 12 * wi
+        if D.mode == 0:
+            gam = gv[_GL + wi]
+            rr = gv[_RL + wi]
+            ee = gv[_EL + wi]
+            omega = V / D.spin_radius if solid == 1 else V / rr
+            xi, eta, sp = contact_creepages_nb(V, ud, psi, psid + azd, thd, gam, rr, ee, side,
+                                               omega, wd, th)
+            if solid == 0:
+                xi = 0.0
+            ha1, hb1, p01, dl1 = hertz_contact_nb(1.0, 0.5 * gv[_CXL + wi],
+                                                  0.5 * gv[_CYL + wi], D.estar)
+            wk[o + 9] = ha1
+            wk[o + 10] = hb1
+            if D.creep_law != 0:
+                oc = 24 + 4 * wi
+                wk[oc], wk[oc + 1], wk[oc + 2], wk[oc + 3] = kalker_coefficients_nb(
+                    ha1 / hb1, D.poisson)
+        else:
+            gam = D.gamma0 + side * D.gamma_slope * u
+            rr = D.r0 + side * D.conicity * u
+            ee = D.e0
+            eta = (ud + D.r0 * thd) / V - psi
+            sp = (psid + azd) / V - side * gam / D.r0
+            xi = -side * (D.conicity * u / D.r0 + D.e0 * (psid + azd) / V)
+        gs = side * gam
+        wk[o + 0] = gam
+        wk[o + 1] = rr
+        wk[o + 2] = ee
+        wk[o + 3] = math.cos(gs)
+        wk[o + 4] = math.sin(gs)
+        wk[o + 5] = side * ee
+        wk[o + 6] = xi
+        wk[o + 7] = eta
+        wk[o + 8] = sp
+    # normal forces: Newton on (N_L, N_R) as the Talgo kernel (nonlinear._forces)
+    a11 = wk[3]
+    a12 = wk[15]
+    a21 = wk[5] * wk[3] - wk[1] * wk[4]
+    a22 = wk[17] * wk[15] - wk[13] * wk[16]
+    l1 = wk[5] * wk[4] + wk[1] * wk[3]
+    l2 = wk[17] * wk[16] + wk[13] * wk[15]
+    det = a11 * a22 - a12 * a21
+    have_slope = False
+    dTL = 0.0
+    dTR = 0.0
+    if D.w_N[c, 0] > 0.0 and D.w_N[c, 1] > 0.0:
+        NL = D.w_N[c, 0]
+        NR = D.w_N[c, 1]
+        dTL = D.w_dT[c, 0]
+        dTR = D.w_dT[c, 1]
+        have_slope = True
+    else:
+        NL = (Rw * a22 - a12 * Rt) / det
+        NR = (a11 * Rt - a21 * Rw) / det
+    scale = abs(Rw) + 1.0
+    hL = 1e-7 * scale
+    NLo = 0.0
+    NRo = 0.0
+    TLo = 0.0
+    TRo = 0.0
+    settled = False
+    XL = TL = ML = haL = hbL = 0.0
+    XR = TR = MR = haR = hbR = 0.0
+    for it in range(30):
+        XL, TL, ML, haL, hbL = _wheel_creep(NL, wk, 0, D, solid)
+        XR, TR, MR, haR, hbR = _wheel_creep(NR, wk, 12, D, solid)
+        f1 = a11 * NL + a12 * NR + wk[4] * TL + wk[16] * TR - Rw
+        f2 = a21 * NL + a22 * NR + l1 * TL + l2 * TR - Rt
+        if D.mode == 1 or D.creep_law == 0:
+            if it == 1:
+                settled = True
+                break
+            NL -= (f1 * a22 - a12 * f2) / det
+            NR -= (a11 * f2 - a21 * f1) / det
+            continue
+        if not have_slope:
+            dTL = 0.0
+            if NL + hL > 0.0:
+                dTL = (_wheel_creep(NL + hL, wk, 0, D, solid)[1] - TL) / hL
+            dTR = 0.0
+            if NR + hL > 0.0:
+                dTR = (_wheel_creep(NR + hL, wk, 12, D, solid)[1] - TR) / hL
+            have_slope = True
+        elif it > 0:
+            if abs(NL - NLo) > hL:
+                dTL = (TL - TLo) / (NL - NLo)
+            if abs(NR - NRo) > hL:
+                dTR = (TR - TRo) / (NR - NRo)
+        j11 = a11 + wk[4] * dTL
+        j12 = a12 + wk[16] * dTR
+        j21 = a21 + l1 * dTL
+        j22 = a22 + l2 * dTR
+        dj = j11 * j22 - j12 * j21
+        dNL = (f1 * j22 - j12 * f2) / dj
+        dNR = (j11 * f2 - j21 * f1) / dj
+        if abs(dNL) + abs(dNR) < 1e-14 * scale:
+            settled = True
+            break
+        NLo, NRo, TLo, TRo = NL, NR, TL, TR
+        NL -= dNL
+        NR -= dNR
+    if not settled:
+        XL, TL, ML, haL, hbL = _wheel_creep(NL, wk, 0, D, solid)
+        XR, TR, MR, haR, hbR = _wheel_creep(NR, wk, 12, D, solid)
+    D.w_N[c, 0] = NL
+    D.w_N[c, 1] = NR
+    D.w_dT[c, 0] = dTL
+    D.w_dT[c, 1] = dTR
+    nlift = 0
+    for wi in range(2):
+        side = 1.0 if wi == 0 else -1.0
+        o = 12 * wi
+        Xw = XL if wi == 0 else XR
+        Tw = TL if wi == 0 else TR
+        Mw = ML if wi == 0 else MR
+        Nw = NL if wi == 0 else NR
+        if Nw < 0.0:
+            nlift += 1
+        rr = wk[o + 1]
+        cg = wk[o + 3]
+        sg = wk[o + 4]
+        yc = wk[o + 5]
+        if D.mode == 0:
+            qu += Tw * (cg * (1.0 + rr * th1) + sg * (w1 + yc * th1))
+            qpsi += -yc * Xw + Mw * cg
+        else:
+            qu += Tw
+            qpsi += -yc * Xw + Mw
+        if want_diag != 0:
+            Fy = -Nw * sg + Tw * cg
+            D.diag_w[c, wi, 0] = Nw * cg + Tw * sg
+            D.diag_w[c, wi, 1] = -side * Fy
+            D.diag_w[c, wi, 2] = Nw
+            D.diag_w[c, wi, 3] = wk[o]
+            D.diag_w[c, wi, 4] = wk[o + 6]
+            D.diag_w[c, wi, 5] = wk[o + 7]
+            D.diag_w[c, wi, 6] = wk[o + 8]
+            D.diag_w[c, wi, 7] = Xw
+            D.diag_w[c, wi, 8] = Tw
+            D.diag_w[c, wi, 9] = Mw
+            D.diag_w[c, wi, 10] = haL if wi == 0 else haR
+            D.diag_w[c, wi, 11] = hbL if wi == 0 else hbR
+    if want_diag != 0:
+        ax = ang[3, p]
+        D.diag_r[c, 0] = w
+        D.diag_r[c, 1] = th
+        D.diag_r[c, 2] = psi
+        D.diag_r[c, 3] = V * V * ang[0, p] * math.cos(ax) + g * math.sin(ax)
+        D.diag_r[c, 4] = u
+    for k in range(D.t_ptr[iy], D.t_ptr[iy + 1]):
+        Q[D.t_idx[k]] += D.t_val[k] * qu
+    for k in range(D.t_ptr[iw], D.t_ptr[iw + 1]):
+        Q[D.t_idx[k]] += D.t_val[k] * qpsi
+    return nlift
+
+
+@numba.njit(cache=True)
+def _accelerations(D):
+    """Solve M(q) a = Q (M = T′ᵀ M_b T′ + the contact bodies' m_var t tᵀ) by a banded
+    Cholesky factorisation in the permuted order; a (coordinate order) in ``D.w_acc``."""
+    nq = D.nq
+    bw = D.bw
+    B = D.w_B
+    for i in range(nq):
+        for k in range(bw + 1):
+            B[i, k] = D.mband0[i, k]
+    for c in range(D.n_ct):
+        iy = D.body_dof[D.ct_body[c], 0]
+        mv = D.w_ct[c, 7]
+        for k1 in range(D.t_ptr[iy], D.t_ptr[iy + 1]):
+            a = D.iperm[D.t_idx[k1]]
+            for k2 in range(D.t_ptr[iy], D.t_ptr[iy + 1]):
+                bb = D.iperm[D.t_idx[k2]]
+                if bb <= a:
+                    B[a, a - bb] += mv * D.t_val[k1] * D.t_val[k2]
+    rhs = D.w_acc
+    for i in range(nq):
+        rhs[i] = D.w_Q[D.perm[i]]
+    ok = band_cholesky(B, bw)
+    band_solve(B, bw, rhs)
+    return ok
+
+
+@numba.njit(cache=True)
+def rhs(t, x, D, xdot, want_diag, static):
+    """dx/dt at (t, x) into ``xdot`` (module docstring). ``static``: instead the generalised
+    forces at zero velocity in the q slots and the internal-state rates. ``want_diag`` as in
+    :func:`_forces`. Returns the number of wheels with a negative normal force."""
+    nlift = _forces(t, x, D, static, want_diag, xdot)
+    if static:
+        for i in range(D.nq):
+            xdot[D.pos_q[i]] = D.w_Q[i]
+        for i in range(D.ns):
+            xdot[D.pos_s[i]] = D.w_sdot[i]
+        return nlift
+    if want_diag < 0:
+        return nlift
+    _accelerations(D)
+    for i in range(D.nq):
+        xdot[D.pos_q[i]] = D.w_v[i]
+        xdot[D.pos_v[D.perm[i]]] = D.w_acc[i]
+    for i in range(D.ns):
+        xdot[D.pos_s[i]] = D.w_sdot[i]
+    return nlift
+
+
+@numba.njit(cache=True)
+def jacobian(t, x, D, J, f0, f1, xp, typ):
+    """∂ẋ/∂x at (t, x) into the full matrix ``J`` by forward differences (steps
+    1.5e-8 · max(|x_c|, typ_c)), one compiled call; ``f0``, ``f1``, ``xp`` scratch."""
+    n = x.shape[0]
+    rhs(t, x, D, f0, 0, False)
+    for i in range(n):
+        xp[i] = x[i]
+    for c in range(n):
+        h = 1.5e-8 * max(abs(x[c]), typ[c])
+        xp[c] = x[c] + h
+        rhs(t, xp, D, f1, 0, False)
+        inv = 1.0 / (xp[c] - x[c])
+        for r in range(n):
+            J[r, c] = (f1[r] - f0[r]) * inv
+        xp[c] = x[c]

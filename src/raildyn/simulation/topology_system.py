@@ -1,0 +1,578 @@
+"""The nonlinear model of any topology on a track, ready for integration.
+
+:class:`TopologySystem` takes a :class:`~raildyn.model.linear_model.Model` built from a
+topology (``model.reduction`` set, :func:`raildyn.model.builders.model_from_topology`), a
+track and a speed, and fills the named data of :mod:`raildyn.simulation.topology_kernel`
+once (nothing is allocated per right-hand-side call). It offers the interface the
+integrator (:func:`raildyn.simulation.integrate.integrate`, scikit-sundae's CVODE path) and
+:func:`raildyn.simulation.equilibrium.static_equilibrium` use: ``rhs``, ``jac``, ``fun``,
+``static_residual``, ``diagnostics``, ``pack``/``unpack`` and the stop events it declares
+(:attr:`TopologySystem.stop_events`).
+
+State vector: ``[q, q̇, s]`` (coordinates in the model's order, their rates, the internal
+states of the series elements in element order).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse.csgraph
+
+from ..errors import InputError, ModelError
+from ..model.kind_laws import LAW_IDS, LAW_STATES, law_parameters
+from ..model.kinds import KINDS, BuildContext
+from ..model.topology import BODY_DOFS, TRACK, Reduction
+from ..track.alignment import build_alignment
+from . import topology_kernel as tk
+
+__all__ = ["TopologySystem", "StopEvent"]
+
+_DOF = {d: i for i, d in enumerate(BODY_DOFS)}
+
+
+@dataclass(frozen=True)
+class StopEvent:
+    """A stop condition a system declares: ``check(system, x, wheel, body, events, state, dt,
+    t)`` returns ``(kind, message)`` or None after every output point."""
+
+    name: str
+    check: object
+    doc: str = ""
+
+
+def _contact_stop(system, x, dw, dr, ev, state, dt, t):
+    # the contact checks of the Talgo runs (table range, divergence, Nadal, lift-off, ΔQ/Q,
+    # Prud'homme) read the same diagnostics columns
+    from .integrate import _check_events
+    return _check_events(system, x, dw, dr, ev, state, dt, t)
+
+
+def _body_stop(system, x, dw, dr, ev, state, dt, t):
+    """Any body's lateral displacement beyond the divergence limit (bodies without contact
+    too: a carbody whose suspension gives way)."""
+    b = system.body_dofs(x)
+    iy = system._lateral_rows
+    if iy.size and np.max(np.abs(b[iy])) > 10.0 * ev.divergence_limit:
+        k = int(iy[np.argmax(np.abs(b[iy]))])
+        name = system._row_names[k]
+        return "divergence", (f"{name}: lateral displacement {b[k] * 1e3:.1f} mm above "
+                              f"{10 * ev.divergence_limit * 1e3:.0f} mm (10 × the divergence "
+                              f"limit) at t = {t:.3f} s")
+    return None
+
+
+class _Gears:
+    """What the integrator reads as ``system.train``: the number of contact bodies."""
+
+    def __init__(self, n):
+        self.n_rodales = n
+
+
+class TopologySystem:
+    """The nonlinear model of a topology's train on a track at one speed.
+
+    Parameters
+    ----------
+    model : Model
+        Built from a topology (``model.reduction`` not None).
+    track : Track
+    speed : float
+        V [m/s].
+    contact : {"table", "joly"}
+        Tabulated rigid contact of the wheel and rail profiles with Hertz and a creep law, or
+        Joly's geometry with Kalker's linear law (the linear model's contact).
+    creep_law : str, optional
+        Name of a compiled creep law or ``"none"``; default the description's
+        ``[nonlinear] creep_law``.
+    nonlinear : optional
+        The ``[nonlinear]`` data (wheel profile, materials, friction); default
+        ``model.description.nonlinear``.
+    rear_position : float
+        Track position of the train's x = 0 (its rear) at t = 0 [m].
+    solid : tuple of bool, optional
+        Per contact body (in body order): solid axle; default from the description's
+        running gears when it has them, else ``body.kind == "wheelset"``.
+    irregularities : None
+        Not yet on this kernel (refused).
+    """
+
+    def __init__(self, model, track, speed, *, contact="table", creep_law=None,
+                 nonlinear=None, rear_position=0.0, solid=None, irregularities=None):
+        from .system import CONTACT_MODELS, _law, contact_table_for, kernel_table
+        red = getattr(model, "reduction", None)
+        if red is None:
+            raise InputError("model", "the topology kernel needs a model built from a topology "
+                             "(model.reduction is None)")
+        if irregularities is not None:
+            raise InputError("irregularities", "track irregularities are not yet on the "
+                             "topology kernel; run without them or use the Talgo kernel")
+        if contact not in CONTACT_MODELS:
+            raise InputError("contact", f"got {contact!r}; expected one of "
+                             f"{', '.join(CONTACT_MODELS)}")
+        if not (isinstance(speed, (int, float)) and math.isfinite(speed) and speed > 0):
+            raise InputError("speed", f"got {speed!r}; expected a speed > 0 m/s")
+        desc = model.description
+        if getattr(getattr(desc, "options", None), "carbody_gravity_roll", False):
+            raise InputError("model.carbody_gravity_roll", "the carbody's gravitational roll "
+                             "stiffness is not yet on the topology kernel")
+        nlp = nonlinear if nonlinear is not None else getattr(desc, "nonlinear", None)
+        if nlp is None:
+            raise InputError("nonlinear", "the description has no [nonlinear] data (wheel "
+                             "profile, materials, friction); pass nonlinear=")
+        if getattr(nlp, "air_spring_model", "linear") != "linear":
+            raise InputError("nonlinear.air_spring_model", f"got {nlp.air_spring_model!r}; the "
+                             "topology kernel runs the linear air springs (Nishimura not yet)")
+        self.model = model
+        self.reduction = red
+        self.track = track
+        self.speed = float(speed)
+        self.contact = contact
+        topo = red.topology
+        self.creep_law_name, self.law = _law(nlp.creep_law if creep_law is None else creep_law)
+        self.friction = float(track.friction if track.friction is not None else nlp.friction)
+        con = desc.contact
+        self._con = con
+
+        # --- body degrees of freedom, contact bodies -------------------------------------
+        nb = len(red.index)
+        nq = red.T.shape[1]
+        rows_of = {i: key for key, i in red.index.items()}
+        self._row_names = [f"{b} {d}" for b, d in (rows_of[i] for i in range(nb))]
+        contact_rows = {}
+        for c in topo.constraints:
+            if c.kind != "contact":
+                continue
+            bodies = {b for (b, _), _ in c.terms}
+            elim = [(b, d) for (b, d), _ in c.terms if d in ("z", "roll")]
+            if len(bodies) != 1 or len(elim) != 1:
+                raise ModelError(f"contact constraint {c.name!r}: expected one body's z or "
+                                 "roll (and its lateral displacement)")
+            contact_rows[elim[0]] = c.name
+        ct_names = sorted({b for b, _ in contact_rows},
+                          key=lambda n: [b.name for b in topo.bodies].index(n))
+        for name in ct_names:
+            for dd in ("y", "z", "roll", "yaw"):
+                if (name, dd) not in red.index:
+                    raise ModelError(f"contact body {name!r} needs the degree of freedom {dd}")
+            for dd in ("z", "roll"):
+                if (name, dd) not in contact_rows:
+                    raise ModelError(f"contact body {name!r}: its {dd} is not given by a "
+                                     "contact constraint")
+        self.contact_bodies = tuple(ct_names)
+        elim_rows = np.array(sorted(red.index[k] for k in contact_rows), dtype=np.int64)
+        A = self._constraint_matrix(topo, red.index)
+        # the eliminated rows must appear in their own contact constraint only
+        contact_ci = [i for i, c in enumerate(topo.constraints) if c.kind == "contact"]
+        others = np.setdiff1d(np.arange(A.shape[0]), contact_ci)
+        if elim_rows.size and np.any(A[np.ix_(others, elim_rows)] != 0.0):
+            raise ModelError("a contact body's z or roll appears in another constraint or "
+                             "coordinate; the topology kernel eliminates them by the contact "
+                             "geometry")
+        Tp = np.array(red.T, dtype=float)
+        Tp[elim_rows] = 0.0
+        self._Tp = Tp
+
+        # --- frame points, pairs, offsets -------------------------------------------------
+        points: dict[float, int] = {}
+
+        def point(xpos):
+            key = round(float(xpos), 9)
+            if key not in points:
+                points[key] = len(points)
+            return points[key]
+
+        bodies = {b.name: b for b in topo.bodies}
+        body_list = list(topo.bodies)
+        pairs: dict[tuple, int] = {}
+
+        def pair(body_name, xm):
+            bod = bodies[body_name]
+            if abs(xm - bod.x) < 1e-9:
+                return -1
+            key = (body_name, round(float(xm), 9))
+            if key not in pairs:
+                pairs[key] = len(pairs)
+            return pairs[key]
+
+        for b in body_list:
+            point(b.x)
+        # constraint and coordinate rows over several bodies: written in the first body's frame
+        terms_rows = [c.terms for c in topo.constraints] + [c.terms for c in topo.coordinates]
+        off_rows, off_terms = [], []
+        for r, terms in enumerate(terms_rows):
+            ref = bodies[terms[0][0][0]].x
+            tl = [(pair(b, ref), _DOF[d], coef) for (b, d), coef in terms]
+            tl = [t for t in tl if t[0] >= 0 and t[1] in (0, 2, 4)]
+            if tl:
+                off_rows.append(r)
+                off_terms.append(tl)
+        G = np.zeros((nb, len(off_rows)))
+        if off_rows:
+            E = np.zeros((A.shape[0], len(off_rows)))
+            E[off_rows, np.arange(len(off_rows))] = 1.0
+            G = -np.linalg.solve(A, E)
+            G[np.abs(G) < 1e-14 * max(1.0, np.abs(G).max())] = 0.0
+            G[elim_rows] = 0.0
+
+        # --- elements over the body degrees of freedom -------------------------------------
+        eye = Reduction(topo, red.index, np.eye(nb), np.zeros((nb, topo.n_inputs)), red.names,
+                        red.units, red.semi_gauge)
+        topo_full = dataclasses.replace(topo, bodies=tuple(
+            dataclasses.replace(b, markers=tuple(dataclasses.replace(m, roll="body")
+                                                 for m in b.markers)) for b in topo.bodies))
+        eye_full = Reduction(topo_full, red.index, np.eye(nb), np.zeros((nb, topo.n_inputs)),
+                             red.names, red.units, red.semi_gauge)
+        ctx = BuildContext(eye, con, model.geometry, None, ())
+        ctx_full = BuildContext(eye_full, con, model.geometry, None, ())
+        el_law, el_row, el_par, el_state, par = [], [0], [], [], []
+        L_rows, X_rows = [], []
+        self._elements = []
+        ns = 0
+        for conn in topo.connections:
+            kind = KINDS[conn.kind]
+            if kind.law == "wheel_rail_contact":
+                continue
+            if kind.law not in LAW_IDS:
+                raise InputError(f"{conn.path or conn.name}.kind", f"{conn.kind!r} has no "
+                                 "compiled law on the topology kernel")
+            els = kind.build(conn, ctx)
+            els_full = KINDS[conn.kind].build(dataclasses.replace(conn), ctx_full)
+            for e, ef in zip(els, els_full):
+                el_law.append(LAW_IDS[kind.law])
+                el_par.append(len(par))
+                par.extend(law_parameters(e, conn.params, kind.law))
+                el_state.append(ns)
+                ns += LAW_STATES[kind.law]
+                for i in range(len(e.local)):
+                    row = []
+                    for col in np.flatnonzero(e.J[i]):
+                        bname, dname = rows_of[col]
+                        xm = self._marker_x(conn, bname, bodies)
+                        row.append((int(col), float(e.J[i, col]),
+                                    pair(bname, xm) if xm is not None else -1, _DOF[dname]))
+                    L_rows.append(row)
+                    extra = ef.J[i] - e.J[i]
+                    X_rows.append([(int(c), float(extra[c])) for c in np.flatnonzero(extra)])
+                el_row.append(len(L_rows))
+                self._elements.append((conn, e))
+        self.n_internal = ns
+        n_el = len(el_law)
+
+        # pairs -> points
+        pair_b, pair_m, pair_mid, pair_h = [], [], [], []
+        for (bname, xm), k in sorted(pairs.items(), key=lambda kv: kv[1]):
+            bod = bodies[bname]
+            pair_b.append(point(bod.x))
+            pair_m.append(point(xm))
+            pair_mid.append(point(0.5 * (bod.x + xm)))
+            pair_h.append(bod.height)
+        pt_x = np.zeros(len(points))
+        for key, i in points.items():
+            pt_x[i] = key
+
+        # --- mass ------------------------------------------------------------------------
+        Mb = np.zeros(nb)
+        body_dof = -np.ones((len(body_list), 5), dtype=np.int64)
+        for bi, b in enumerate(body_list):
+            for d in b.dofs:
+                i = red.index[(b.name, d)]
+                body_dof[bi, _DOF[d]] = i
+                Mb[i] = {"y": b.mass, "z": b.mass, "roll": b.inertia[0],
+                         "pitch": b.inertia[1], "yaw": b.inertia[2]}[d]
+        M0 = Tp.T @ (Mb[:, None] * Tp)
+        self.M0 = M0
+        pattern = np.abs(M0) > 0
+        for name in ct_names:
+            t_row = Tp[red.index[(name, "y")]]
+            nz = np.flatnonzero(t_row)
+            pattern[np.ix_(nz, nz)] = True
+        perm = np.asarray(scipy.sparse.csgraph.reverse_cuthill_mckee(
+            scipy.sparse.csr_matrix(pattern.astype(float)), symmetric_mode=True),
+            dtype=np.int64)
+        iperm = np.empty(nq, dtype=np.int64)
+        iperm[perm] = np.arange(nq)
+        Pp = pattern[np.ix_(perm, perm)]
+        r_, c_ = np.nonzero(Pp)
+        bw = int(np.max(np.abs(r_ - c_))) if r_.size else 0
+        Mp = M0[np.ix_(perm, perm)]
+        mband = np.zeros((nq, bw + 1))
+        for i in range(nq):
+            for k in range(min(bw, i) + 1):
+                mband[i, k] = Mp[i, i - k]
+
+        # --- contact ---------------------------------------------------------------------
+        if solid is None:
+            gears = getattr(desc, "running_gears", None)
+            stations = [bodies[n].station for n in ct_names]
+            if gears is not None and all(s is not None and s < len(gears) for s in stations):
+                solid = tuple(gears[s].wheels == "solid" for s in stations)
+            else:
+                solid = tuple(bodies[n].kind == "wheelset" for n in ct_names)
+        if len(solid) != len(ct_names):
+            raise InputError("solid", f"got {len(solid)} flags for {len(ct_names)} contact "
+                             "bodies")
+        geo = model.geometry
+        self.table = None
+        tab_x0, tab_dx, tab_c = 0.0, 1.0, np.zeros((4, 1, 19))
+        spin_radius = con.r0
+        if contact == "table":
+            self.table = contact_table_for(desc, track)
+            tab_x0, tab_dx, tab_c = kernel_table(self.table)
+            spin_radius = float(0.5 * (self.table(0.0, "rolling_radius_left")
+                                       + self.table(0.0, "rolling_radius_right")))
+        self.nadal_angle = (float(max(self.table.data["contact_angle_left"].max(),
+                                      self.table.data["contact_angle_right"].max()))
+                            if self.table is not None else math.radians(70.0))
+        al = build_alignment(track)
+        self.alignment = al
+        ka = al.kernel_arrays()
+        self.rear_position = float(rear_position)
+
+        # --- state layout ----------------------------------------------------------------
+        self.n_states = 2 * nq + ns
+        pos_q = np.arange(nq, dtype=np.int64)
+        pos_v = nq + np.arange(nq, dtype=np.int64)
+        pos_s = 2 * nq + np.arange(max(ns, 1), dtype=np.int64)
+        self.arrays = dict(pos_q=pos_q, pos_v=pos_v, pos_s=pos_s)
+        self.half_band = self.n_states - 1
+        n_ct = len(ct_names)
+        self.train = _Gears(n_ct)
+        stations = [bodies[n].x for n in ct_names]
+        self.s0 = self.rear_position + np.array(stations, dtype=float)
+        self._lateral_rows = np.array([red.index[(b.name, "y")] for b in body_list
+                                       if (b.name, "y") in red.index], dtype=np.int64)
+
+        def csr(rows, width):
+            ptr = np.zeros(len(rows) + 1, dtype=np.int64)
+            for i, r in enumerate(rows):
+                ptr[i + 1] = ptr[i] + len(r)
+            cols = [np.array([e[k] for r in rows for e in r],
+                             dtype=np.int64 if k in (0, 2, 3) else float) for k in range(width)]
+            return ptr, cols
+
+        t_rows = [[(int(c), Tp[i, c]) for c in np.flatnonzero(Tp[i])] for i in range(nb)]
+        t_ptr, (t_idx, t_val) = csr(t_rows, 2)
+        t_val = t_val.astype(float)
+        g_rows = [[(int(c), G[i, c]) for c in np.flatnonzero(G[i])] for i in range(nb)]
+        g_ptr, (g_idx, g_val) = csr(g_rows, 2)
+        or_ptr = np.zeros(len(off_terms) + 1, dtype=np.int64)
+        for i, tl in enumerate(off_terms):
+            or_ptr[i + 1] = or_ptr[i] + len(tl)
+        or_pair = np.array([t[0] for tl in off_terms for t in tl], dtype=np.int64)
+        or_dof = np.array([t[1] for tl in off_terms for t in tl], dtype=np.int64)
+        or_coef = np.array([t[2] for tl in off_terms for t in tl], dtype=float)
+        l_ptr = np.zeros(len(L_rows) + 1, dtype=np.int64)
+        for i, r in enumerate(L_rows):
+            l_ptr[i + 1] = l_ptr[i] + len(r)
+        l_idx = np.array([e[0] for r in L_rows for e in r], dtype=np.int64)
+        l_val = np.array([e[1] for r in L_rows for e in r], dtype=float)
+        l_pair = np.array([e[2] for r in L_rows for e in r], dtype=np.int64)
+        l_dof = np.array([e[3] for r in L_rows for e in r], dtype=np.int64)
+        x_ptr = np.zeros(len(X_rows) + 1, dtype=np.int64)
+        for i, r in enumerate(X_rows):
+            x_ptr[i + 1] = x_ptr[i] + len(r)
+        x_idx = np.array([e[0] for r in X_rows for e in r], dtype=np.int64)
+        x_val = np.array([e[1] for r in X_rows for e in r], dtype=float)
+        max_local = max([el_row[i + 1] - el_row[i] for i in range(n_el)] + [1])
+        E_young = nlp.young_modulus
+        f = dict(
+            nq=nq, nb=nb, ns=ns, n_ct=n_ct, n_el=n_el, pos_q=pos_q, pos_v=pos_v, pos_s=pos_s,
+            t_ptr=t_ptr, t_idx=t_idx, t_val=t_val, g_ptr=g_ptr, g_idx=g_idx,
+            g_val=g_val.astype(float), or_ptr=or_ptr, or_pair=or_pair, or_dof=or_dof,
+            or_coef=or_coef, pt_x=pt_x, pair_b=np.array(pair_b, dtype=np.int64),
+            pair_m=np.array(pair_m, dtype=np.int64),
+            pair_mid=np.array(pair_mid, dtype=np.int64), pair_h=np.array(pair_h, dtype=float),
+            s_rear=self.rear_position,
+            trk_s_start=np.ascontiguousarray(ka[0], dtype=float),
+            trk_kappa0=np.ascontiguousarray(ka[1], dtype=float),
+            trk_dkappa=np.ascontiguousarray(ka[2], dtype=float),
+            trk_cross0=np.ascontiguousarray(ka[3], dtype=float),
+            trk_dcross=np.ascontiguousarray(ka[4], dtype=float),
+            trk_heading0=np.ascontiguousarray(ka[5], dtype=float),
+            trk_contact_distance=float(ka[6]),
+            body_pt=np.array([point(b.x) for b in body_list], dtype=np.int64),
+            body_dof=body_dof, body_mass=np.array([b.mass for b in body_list], dtype=float),
+            body_inertia=np.array([b.inertia for b in body_list], dtype=float),
+            body_gyro=np.array([b.spin_inertia / b.wheel_radius if b.spin_inertia > 0 else 0.0
+                                for b in body_list], dtype=float),
+            ct_body=np.array([[b.name for b in body_list].index(n) for n in ct_names],
+                             dtype=np.int64),
+            ct_solid=np.array([int(s) for s in solid], dtype=np.int64),
+            el_law=np.array(el_law, dtype=np.int64), el_row=np.array(el_row, dtype=np.int64),
+            el_par=np.array(el_par, dtype=np.int64),
+            el_state=np.array(el_state, dtype=np.int64), par=np.array(par + [0.0], dtype=float),
+            l_ptr=l_ptr, l_idx=l_idx, l_val=l_val, l_pair=l_pair, l_dof=l_dof,
+            x_ptr=x_ptr, x_idx=x_idx, x_val=x_val,
+            mband0=mband, bw=bw, perm=perm, iperm=iperm,
+            speed=self.speed, gravity=float(getattr(getattr(desc, "options", None), "gravity",
+                                                    9.81)),
+            mode=0 if contact == "table" else 1, creep_law=int(self.law),
+            r0=float(con.r0), e0=float(con.e0),
+            estar=float(E_young / (2.0 * (1.0 - nlp.poisson_ratio ** 2))),
+            shear=float(nlp.shear_modulus), poisson=float(nlp.poisson_ratio), mu=self.friction,
+            correction=float(nlp.kalker_correction), kappa=float(geo.roll_slope),
+            w_uu=float(geo.w_uu), w_psipsi=float(geo.w_psipsi),
+            gamma_slope=float(geo.gamma_slope), conicity=float(geo.equivalent_conicity),
+            gamma0=float(con.gamma0), f11=float(con.f11), f22=float(con.f22),
+            f23=float(con.f23), f33=float(con.f33), spin_radius=float(spin_radius),
+            tab_x0=float(tab_x0), tab_dx=float(tab_dx), tab_c=np.ascontiguousarray(tab_c),
+            w_q=np.zeros(nq), w_v=np.zeros(nq), w_s=np.zeros(max(ns, 1)),
+            w_sdot=np.zeros(max(ns, 1)), w_Q=np.zeros(nq), w_acc=np.zeros(nq),
+            w_B=np.zeros((nq, bw + 1)), w_b=np.zeros(nb), w_bd=np.zeros(nb),
+            w_boffdd=np.zeros(nb), w_F=np.zeros(nb), w_Fr=np.zeros(nb),
+            w_off=np.zeros(max(len(off_rows), 1)), w_offd=np.zeros(max(len(off_rows), 1)),
+            w_offdd=np.zeros(max(len(off_rows), 1)),
+            w_delta=np.zeros((max(len(pairs), 1), 5)),
+            w_deltad=np.zeros((max(len(pairs), 1), 5)),
+            w_deltadd=np.zeros((max(len(pairs), 1), 5)),
+            w_ps=np.zeros(len(points)), w_ang=np.zeros((6, len(points))),
+            w_d=np.zeros(max_local), w_dd=np.zeros(max_local), w_f=np.zeros(max_local),
+            w_ct=np.zeros((max(n_ct, 1), 8)), w_gval=np.zeros(19), w_gder=np.zeros(19),
+            w_wk=np.zeros(32), w_N=np.zeros((max(n_ct, 1), 2)),
+            w_dT=np.zeros((max(n_ct, 1), 2)), diag_w=np.zeros((max(n_ct, 1), 2, 12)),
+            diag_r=np.zeros((max(n_ct, 1), 5)))
+        missing = set(tk.KernelData._fields) ^ set(f)
+        assert not missing, missing
+        self.data = tk.KernelData(**f)
+        self._jw = (np.zeros(self.n_states), np.zeros(self.n_states), np.zeros(self.n_states))
+        typ = np.full(self.n_states, 1e-3)
+        typ[pos_v] = 1e-2
+        self._typ = typ
+        self.stop_events = (
+            StopEvent("contact", _contact_stop, "table range, divergence, Nadal, lift-off, "
+                      "ΔQ/Q, Prud'homme of every contact body (raildyn.simulation.integrate)"),
+            StopEvent("body_divergence", _body_stop, "a body's lateral displacement above 10 "
+                      "× the divergence limit"))
+
+    # -- construction helpers ------------------------------------------------------------
+    @staticmethod
+    def _constraint_matrix(topo, index):
+        nb = len(index)
+        A = np.zeros((nb, nb))
+        for r, terms in enumerate([c.terms for c in topo.constraints]
+                                  + [c.terms for c in topo.coordinates]):
+            for key, coef in terms:
+                A[r, index[key]] += coef
+        return A
+
+    @staticmethod
+    def _marker_x(conn, body_name, bodies):
+        """Track position along the train of the marker of ``conn`` on ``body_name``."""
+        bod = bodies[body_name]
+        if body_name == conn.body_a and conn.marker_a:
+            return bod.x + bod.marker(conn.marker_a).x
+        if body_name == conn.body_b and conn.body_b != TRACK and conn.marker_b:
+            return bod.x + bod.marker(conn.marker_b).x
+        return None
+
+    # -- kernel calls --------------------------------------------------------------------
+    def reset(self):
+        """Forget the warm starts of the normal-force iteration (a reproducible run)."""
+        self.data.w_N[:] = 0.0
+        self.data.w_dT[:] = 0.0
+
+    def rhs(self, t, x, xdot):
+        """Fill ``xdot`` with dx/dt at (t, x) (CVODE signature)."""
+        tk.rhs(float(t), x, self.data, xdot, 0, False)
+
+    def fun(self, t, x):
+        """dx/dt at (t, x) as a new array (solve_ivp signature)."""
+        out = np.empty(self.n_states)
+        tk.rhs(float(t), np.ascontiguousarray(x, dtype=float), self.data, out, 0, False)
+        return out
+
+    def jac(self, t, x, xdot, J):
+        """∂ẋ/∂x at (t, x) into ``J`` (CVODE ``jacfn`` signature; full matrix, forward
+        differences in one compiled call)."""
+        f0, f1, xp = self._jw
+        tk.jacobian(float(t), np.ascontiguousarray(x, dtype=float), self.data, J, f0, f1, xp,
+                    self._typ)
+
+    def static_residual(self, t, qs):
+        """Generalised forces at zero velocity and internal-state rates, for q and s in ``qs``."""
+        nq = self.ndof
+        x = self.pack(qs[:nq], np.zeros(nq), qs[nq:])
+        out = np.zeros(self.n_states)
+        tk.rhs(float(t), x, self.data, out, 0, True)
+        return np.concatenate([out[:nq], out[2 * nq:2 * nq + self.n_internal]])
+
+    def diagnostics(self, t, x):
+        """(ẋ, wheels (n, 2, 12), contact bodies (n, 5), lift-offs) at (t, x), the normal
+        forces with the accelerations (the Talgo kernel's columns)."""
+        x = np.ascontiguousarray(x, dtype=float)
+        xdot = np.zeros(self.n_states)
+        tk.rhs(float(t), x, self.data, xdot, 1, False)
+        lifts = tk.rhs(float(t), x, self.data, xdot, -1, False)
+        return xdot, self.data.diag_w.copy(), self.data.diag_r.copy(), lifts
+
+    def body_dofs(self, x, t=0.0):
+        """The body degrees of freedom b at (t, x) (reduction order)."""
+        tk.rhs(float(t), np.ascontiguousarray(x, dtype=float), self.data,
+               np.zeros(self.n_states), 0, True)
+        return self.data.w_b.copy()
+
+    # -- layout --------------------------------------------------------------------------
+    @property
+    def ndof(self) -> int:
+        return self.data.nq
+
+    def pack(self, q, v, s=None):
+        nq = self.ndof
+        x = np.zeros(self.n_states)
+        x[:nq] = q
+        x[nq:2 * nq] = v
+        if self.n_internal and s is not None:
+            x[2 * nq:] = s
+        return x
+
+    def unpack(self, x):
+        x = np.asarray(x)
+        nq = self.ndof
+        return x[..., :nq], x[..., nq:2 * nq], x[..., 2 * nq:2 * nq + self.n_internal]
+
+    def mass_matrix(self, q):
+        """M(q) [kg…] in the model's coordinate order (for checks)."""
+        M = self.M0.copy()
+        red = self.reduction
+        for name in self.contact_bodies:
+            b = red.topology.body(name)
+            t_row = self._Tp[red.index[(name, "y")]]
+            u = float(t_row @ q)
+            if self.table is not None:
+                _, _, w1, th1 = self.table.constraint(np.clip(u, self.table.u[0],
+                                                              self.table.u[-1]))
+            else:
+                w1, th1 = self.model.geometry.w_uu * u, self.model.geometry.roll_slope
+            M += (b.mass * float(w1) ** 2 + b.inertia[0] * float(th1) ** 2) * np.outer(t_row,
+                                                                                       t_row)
+        return M
+
+    def mechanical_energy(self, x) -> float:
+        """Kinetic + elastic + gravitational energy on straight track [J] (for the
+        energy-conservation check; elastic energy of the linear, bump-stop and series laws)."""
+        q, v, s = self.unpack(x)
+        b = self.body_dofs(x)
+        E = 0.5 * v @ self.mass_matrix(q) @ v
+        red = self.reduction
+        g = self.data.gravity
+        for bod in red.topology.bodies:
+            i = red.index.get((bod.name, "z"))
+            if i is not None:
+                E += bod.mass * g * b[i]
+        D = self.data
+        for e in range(D.n_el):
+            law, p0 = int(D.el_law[e]), int(D.el_par[e])
+            for li, row in enumerate(range(D.el_row[e], D.el_row[e + 1])):
+                sl = slice(D.l_ptr[row], D.l_ptr[row + 1])
+                d = float(D.l_val[sl] @ b[D.l_idx[sl]])
+                if law in (0, 1):
+                    E += 0.5 * D.par[p0 + 2 * li] * d * d
+                elif law in (2, 3):
+                    E += 0.5 * D.par[p0] * (d - s[D.el_state[e]]) ** 2
+                elif law == 4:
+                    E += 0.5 * D.par[p0] * max(abs(d) - D.par[p0 + 1], 0.0) ** 2
+        return float(E)

@@ -1,0 +1,334 @@
+"""The topology kernel: named data, compiled laws against the linear matrices, linearisation,
+energy, static wheel loads — for the Talgo set and a conventional car on two bogies."""
+
+import dataclasses
+import math
+import tomllib
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from raildyn.contact.linear import joly_geometry
+from raildyn.errors import InputError
+from raildyn.linear.modal import state_matrix
+from raildyn.model.builders import model_from_topology
+from raildyn.model.builders.talgo import assemble_talgo
+from raildyn.model.kind_laws import LAW_IDS, LAW_STATES, element_law, law_parameters
+from raildyn.model.kinds import KINDS, BuildContext, check_params
+from raildyn.model.topology import (Body, Connection, Constraint, Coordinate, Marker, Topology,
+                                    eliminate)
+from raildyn.model.track_inputs import track_rows
+from raildyn.simulation import static_equilibrium
+from raildyn.simulation import topology_kernel as tk
+from raildyn.simulation.integrate import integrate
+from raildyn.simulation.topology_system import TopologySystem
+from raildyn.spec.train import ModelOptions, NonlinearData, parse
+from raildyn.track.spec import parse_track
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+V = 30.0
+
+
+def talgo_train(damping=1.0, restrained=True):
+    raw = tomllib.loads((EXAMPLES / "talgo_like_5.toml").read_text())
+    if restrained:
+        end = dict(condition="restrained", lateral_stiffness=2e6, lateral_damping=2e5 * damping,
+                   yaw_stiffness=5e7, yaw_damping=1e6 * damping)
+        raw["rear_end"], raw["front_end"] = dict(end), dict(end)
+    for key in ("vertical_damping", "lateral_damping"):
+        raw["suspensions"]["air"][key] *= damping
+    for key in ("yaw_damping", "roll_damping", "pitch_damping"):
+        raw["intercar_types"]["standard"][key] *= damping
+    return parse(raw)
+
+
+def straight_track(length=2000.0):
+    return parse_track({"name": "straight", "gauge": 1.435, "contact_distance": 1.5,
+                        "friction": 0.3, "rails": {"profile": "UIC60", "inclination": "1/40"},
+                        "segments": [{"type": "straight", "length": length}]})
+
+
+def bogie_car(damping=1.0, dampers=True):
+    """A conventional car on two bogies with two solid wheelsets each, built with the topology
+    API: primary spring–dampers per axlebox, secondary air-spring pairs, anti-roll bars,
+    yaw dampers (series, axis x) and lateral dampers (series, axis y), lateral bump stops with
+    a 30 mm clearance. Representative parameters (not a particular vehicle)."""
+    base = talgo_train()
+    con = dataclasses.replace(base.contact, f11=6.5e6)
+    geo = joly_geometry(con.gamma0, con.e0, con.r0, con.rho_wheel, con.rho_rail)
+    hc, hb = 1.7, 0.6                  # heights above the rail of car and bogie centres [m]
+    xc = 10.75                         # car centre from the rear wheelset [m]
+    car_m = [Marker("front bolster", 9.5, 0.0, 0.9 - hc), Marker("rear bolster", -9.5, 0.0, 0.9 - hc)]
+    for side, y in (("L", 1.3), ("R", -1.3)):
+        for name, x in (("front", 9.5), ("rear", -9.5)):
+            car_m.append(Marker(f"{name} yaw {side}", x + 2.0, y, 0.6 - hc))
+    car = Body("car 1", "carbody", 40e3, (1.0e5, 2.0e6, 2.0e6), markers=tuple(car_m), x=xc,
+               height=hc)
+    bodies, conns, cons, coords = [car], [], [], []
+    c5 = ("y", "z", "roll", "pitch", "yaw")
+    coords += [Coordinate(f"car {d}", (((car.name, d), 1.0),), "m" if d in "yz" else "rad")
+               for d in c5]
+    j = 0
+    for k, (name, xb) in enumerate((("rear", -9.5), ("front", 9.5))):
+        bm = [Marker("bolster", 0.0, 0.0, 0.9 - hb), Marker("yaw L", 2.0, 1.3, 0.0),
+              Marker("yaw R", 2.0, -1.3, 0.0)]
+        for a, xa in (("1", -1.25), ("2", 1.25)):
+            for side, y in (("L", 1.0), ("R", -1.0)):
+                bm.append(Marker(f"box {a}{side}", xa, y, con.r0 - hb))
+        bogie = Body(f"bogie {k + 1}", "bogie", 3.0e3, (2.0e3, 3.0e3, 3.5e3), markers=tuple(bm),
+                     x=xc + xb, height=hb)
+        bodies.append(bogie)
+        coords += [Coordinate(f"bogie {k + 1} {d}", (((bogie.name, d), 1.0),),
+                              "m" if d in "yz" else "rad") for d in c5]
+        conns.append(Connection(f"secondary {k + 1}", "air_spring_pair", car.name,
+                                f"{name} bolster", bogie.name, "bolster", params=check_params(
+                                    "air_spring_pair", dict(
+                                        lateral_stiffness=1.5e5, lateral_damping=1e4 * damping,
+                                        vertical_stiffness=3e5, vertical_damping=2e4 * damping,
+                                        semi_spacing=1.0), "s")))
+        conns.append(Connection(f"anti-roll bar {k + 1}", "anti_roll_bar", car.name,
+                                f"{name} bolster", bogie.name, "bolster",
+                                params=check_params("anti_roll_bar", dict(k_roll=1.0e6), "a")))
+        conns.append(Connection(f"bump stop {k + 1}", "bump_stop", car.name, f"{name} bolster",
+                                bogie.name, "bolster", params=check_params(
+                                    "bump_stop", dict(clearance=0.03, stiffness=5e6), "b")))
+        if dampers:
+            for side in ("L", "R"):
+                conns.append(Connection(
+                    f"yaw damper {k + 1}{side}", "series_damper", car.name,
+                    f"{name} yaw {side}", bogie.name, f"yaw {side}", params=check_params(
+                        "series_damper", dict(axis="x", series_stiffness=5e6, damping=2e5,
+                                              blow_off_force=8e3, blow_off_damping=1e4), "y")))
+            conns.append(Connection(
+                f"lateral damper {k + 1}", "series_damper", car.name, f"{name} bolster",
+                bogie.name, "bolster", params=check_params(
+                    "series_damper", dict(axis="y", series_stiffness=3e6, damping=3e4), "l")))
+        for a, xa in (("1", -1.25), ("2", 1.25)):
+            ws = Body(f"wheelset {j + 1}", "wheelset", 1.5e3, (800.0, 0.0, 800.0),
+                      dofs=("y", "z", "roll", "yaw"),
+                      markers=(Marker("box L", 0.0, 1.0, 0.0), Marker("box R", 0.0, -1.0, 0.0)),
+                      station=j, x=xc + xb + xa, height=con.r0, spin_inertia=120.0,
+                      wheel_radius=con.r0)
+            bodies.append(ws)
+            rows = track_rows(j, 4, geo, con.e0, con.r0)
+            cons.append(Constraint(f"contact {j + 1} vertical", (((ws.name, "z"), 1.0),),
+                                   rows["level"], kind="contact"))
+            cons.append(Constraint(f"contact {j + 1} roll", (((ws.name, "roll"), 1.0),
+                                                              ((ws.name, "y"), -geo.roll_slope)),
+                                   rows["theta"], kind="contact"))
+            coords += [Coordinate(f"wheelset {j + 1} y", (((ws.name, "y"), 1.0),)),
+                       Coordinate(f"wheelset {j + 1} yaw", (((ws.name, "yaw"), 1.0),), "rad")]
+            conns.append(Connection(f"contact {j + 1}", "wheel_rail_contact", ws.name, "",
+                                    "track", station=j))
+            for side in ("L", "R"):
+                conns.append(Connection(
+                    f"primary {j + 1}{side}", "spring_damper", bogie.name, f"box {a}{side}",
+                    ws.name, f"box {side}", params=check_params("spring_damper", dict(
+                        kx=1.0e7, ky=5.0e6, kz=1.0e6, cz=1.0e4 * damping), "p")))
+            j += 1
+    topo = Topology(tuple(bodies), tuple(conns), tuple(cons), tuple(coords), 4)
+    desc = SimpleNamespace(name="bogie car", contact=con, nonlinear=NonlinearData(),
+                           options=ModelOptions())
+    return model_from_topology(desc, topo, contact=con, geometry=geo, solid=(True,) * 4,
+                               gravity=9.81)
+
+
+def central_jacobian(system, t, x, h=1e-7):
+    n = system.n_states
+    J = np.empty((n, n))
+    for i in range(n):
+        dx = np.zeros(n)
+        dx[i] = h
+        J[:, i] = (system.fun(t, x + dx) - system.fun(t, x - dx)) / (2 * h)
+    return J
+
+
+def test_named_data_fields_are_the_layout():
+    """The kernel's data structure has exactly the fields of LAYOUT, each documented, and a
+    system fills every one of them (with arrays of the sizes its LAYOUT entry names)."""
+    names = [n for n, _ in tk.LAYOUT]
+    assert len(names) == len(set(names))
+    assert tuple(names) == tk.KernelData._fields
+    assert all(doc.strip() for _, doc in tk.LAYOUT)
+    system = TopologySystem(assemble_talgo(talgo_train()), straight_track(), V, contact="joly")
+    D = system.data
+    assert D.nq == len(system.model.coordinate_names)
+    assert D.t_ptr.shape == (D.nb + 1,) and D.g_ptr.shape == (D.nb + 1,)
+    assert D.el_row.shape == (D.n_el + 1,) and D.body_dof.shape[1] == 5
+    assert D.n_ct == 6 and D.diag_w.shape == (6, 2, len(tk.DIAG_WHEEL))
+
+
+def _kind_fixture(kind, params):
+    """One element of ``kind`` between two free bodies 1 m apart (markers off-centre)."""
+    a = Body("a", "carbody", 1e3, (1.0, 1.0, 1.0), markers=(Marker("m", 0.5, 0.3, -0.2),), x=1.0)
+    b = Body("b", "bogie", 1e3, (1.0, 1.0, 1.0), markers=(Marker("m", -0.5, 0.3, 0.1),), x=0.0)
+    coords = tuple(Coordinate(f"{bb.name}{d}", (((bb.name, d), 1.0),))
+                   for bb in (a, b) for d in ("y", "z", "roll", "pitch", "yaw"))
+    conn = Connection("e", kind, "a", "m", "b", "m", params=check_params(kind, params, "e"),
+                      station=0)
+    topo = Topology((a, b), (conn,), (), coords, 1)
+    red = eliminate(topo, 0.75)
+    return conn, KINDS[kind].build(conn, BuildContext(red))
+
+
+KIND_CASES = [
+    ("spring_damper", dict(kx=1e6, ky=2e5, kz=3e5, cx=1e3, cy=2e3, cz=3e4)),
+    ("coupler", dict(kx=5e6, ky=1e6, cz=1e4)),
+    ("rotational_spring_damper", dict(k_yaw=2e6, k_roll=6e5, c_yaw=4e5, c_roll=3e4,
+                                      c_pitch=1e5)),
+    ("anti_roll_bar", dict(k_roll=1.5e6)),
+    ("air_spring_pair", dict(lateral_stiffness=1.2e5, lateral_damping=1e4,
+                             vertical_stiffness=3e5, vertical_damping=1.5e4, semi_spacing=1.0)),
+    ("series_damper", dict(axis="y", series_stiffness=5e6, damping=2e5, blow_off_force=8e3,
+                           blow_off_damping=1e4)),
+    ("rotational_series_damper", dict(rotation="yaw", series_stiffness=5e6, damping=2e5,
+                                      lever_arm=1.2)),
+    ("bump_stop", dict(clearance=0.0, stiffness=5e6)),
+]
+
+
+@pytest.mark.parametrize("kind, params", KIND_CASES, ids=[c[0] for c in KIND_CASES])
+def test_compiled_law_at_rest_is_the_linear_element(kind, params):
+    """∂f/∂d and ∂f/∂ḋ of each kind's compiled law at rest (central differences) equal the
+    stiffness and damping its build gives the linear model; a series law's f = k_s (d − σ) and
+    σ̇ = f / c at rest are the linear Maxwell element's (series_stiffness, series_damping)."""
+    conn, elements = _kind_fixture(kind, params)
+    assert elements, "the kind gives a linear element here"
+    law = KINDS[kind].law
+    for e in elements:
+        m = len(e.local)
+        par = law_parameters(e, conn.params, law)
+        h = 1e-7
+
+        def f_of(d, dd, s=0.0):
+            f = np.zeros(m)
+            sdot = np.zeros(1)
+            element_law(LAW_IDS[law], np.array(d, float), np.array(dd, float), m, par, 0,
+                        np.array([s]), 0, f, sdot)
+            return f, sdot[0]
+        K = np.zeros((m, m))
+        C = np.zeros((m, m))
+        for i in range(m):
+            dp = np.zeros(m)
+            dp[i] = h
+            K[:, i] = (f_of(dp, np.zeros(m))[0] - f_of(-dp, np.zeros(m))[0]) / (2 * h)
+            C[:, i] = (f_of(np.zeros(m), dp)[0] - f_of(np.zeros(m), -dp)[0]) / (2 * h)
+        if LAW_STATES[law]:
+            ks, c = e.series_stiffness[0], e.series_damping[0]
+            assert K[0, 0] == pytest.approx(ks, rel=1e-7)
+            ds = (f_of([0.0], [0.0], h)[0][0] - f_of([0.0], [0.0], -h)[0][0]) / (2 * h)
+            assert ds == pytest.approx(-ks, rel=1e-7)
+            rate = (f_of([h], [0.0])[1] - f_of([-h], [0.0])[1]) / (2 * h)
+            assert rate == pytest.approx(ks / c, rel=1e-7)
+            assert np.all(C == 0.0)
+        else:
+            Ke = e.stiffness if e.stiffness is not None else np.zeros((m, m))
+            Ce = e.damping if e.damping is not None else np.zeros((m, m))
+            np.testing.assert_allclose(K, Ke, rtol=1e-7, atol=1e-9 * max(1.0, np.abs(Ke).max()))
+            np.testing.assert_allclose(C, Ce, rtol=1e-7, atol=1e-9 * max(1.0, np.abs(Ce).max()))
+
+
+def test_nonlinear_laws_beyond_rest():
+    """Away from rest: the bump stop is free inside its clearance and k (|d| − g) beyond it;
+    the series damper blows off (stroke rate F_b/c + (F − F_b)/c_b above F_b)."""
+    par = np.array([5e6, 0.03])
+    f, s = np.zeros(1), np.zeros(1)
+    for d, expect in ((0.02, 0.0), (0.04, 5e6 * 0.01), (-0.05, -5e6 * 0.02)):
+        element_law(LAW_IDS["bump_stop"], np.array([d]), np.zeros(1), 1, par, 0, s, 0, f, s)
+        assert f[0] == pytest.approx(expect)
+    par = np.array([5e6, 2e5, 8e3, 1e4])
+    sdot = np.zeros(1)
+    element_law(LAW_IDS["series_damper"], np.array([0.004]), np.zeros(1), 1, par, 0,
+                np.zeros(1), 0, f, sdot)
+    assert f[0] == pytest.approx(2e4)
+    assert sdot[0] == pytest.approx(8e3 / 2e5 + 12e3 / 1e4)
+    # with a clearance the linear model has no element (no force about the centre)
+    assert _kind_fixture("bump_stop", dict(clearance=0.01, stiffness=1e6))[1] == []
+
+
+def _linearisation_error(model, **kw):
+    system = TopologySystem(model, straight_track(), V, contact="joly", **kw)
+    x0 = static_equilibrium(system, 0.0)
+    J = central_jacobian(system, 0.0, x0)
+    A = state_matrix(model, V)
+    Jc = np.zeros_like(J)
+    system.jac(0.0, x0, None, Jc)
+    return system, x0, J, A, Jc
+
+
+@pytest.mark.parametrize("which", ["talgo", "bogie car"])
+def test_linearisation_on_straight_track_is_the_linear_model(which):
+    """With Joly's geometry and Kalker's linear law the Jacobian of the kernel's right-hand
+    side at the static equilibrium equals the linear state matrix A(V) of the same model
+    (central differences, h = 1e-7): the Talgo set (restrained ends) and a conventional car on
+    two bogies with solid wheelsets, series yaw and lateral dampers. The system's own forward
+    -difference Jacobian agrees too."""
+    model = assemble_talgo(talgo_train()) if which == "talgo" else bogie_car()
+    system, x0, J, A, Jc = _linearisation_error(model)
+    assert J.shape == A.shape
+    err = np.abs(J - A)
+    assert np.max(err) < 1e-6 * np.max(np.abs(A))
+    assert np.max(np.abs(Jc - J)) < 1e-5 * np.max(np.abs(A))
+    if which == "bogie car":
+        # the test can fail: the creep damping and the series dampers are in A
+        assert system.n_internal == 6
+        assert np.max(np.abs(state_matrix(model, 2 * V) - A)) > 1e3 * np.max(err)
+
+
+@pytest.mark.parametrize("which", ["talgo", "bogie car"])
+def test_static_wheel_loads_sum_to_the_weight(which):
+    """In the kernel's static equilibrium (tabulated contact) the wheels' vertical forces sum to
+    the train's weight and equal the linear model's static axle loads (rail reactions)."""
+    model = assemble_talgo(talgo_train()) if which == "talgo" else bogie_car()
+    system = TopologySystem(model, straight_track(), V)
+    x0 = static_equilibrium(system, 0.0)
+    _, wheels, _, _ = system.diagnostics(0.0, x0)
+    weight = 9.81 * sum(b.mass for b in model.reduction.topology.bodies)
+    Q = wheels[:, :, 0]
+    assert Q.sum() == pytest.approx(weight, rel=1e-9)
+    np.testing.assert_allclose(Q.sum(axis=1), model.axle_loads, rtol=2e-3)
+
+
+@pytest.mark.parametrize("which", ["talgo", "bogie car"])
+def test_energy_is_conserved_without_damping_and_creep(which):
+    """Damping off and the creep law "none" (no tangential forces): kinetic + elastic +
+    gravitational energy stays constant (tabulated contact, gyroscopic and normal forces do no
+    work) to the integrator tolerance over a 2 s free vibration."""
+    model = (assemble_talgo(talgo_train(damping=0.0)) if which == "talgo"
+             else bogie_car(damping=0.0, dampers=False))
+    system = TopologySystem(model, straight_track(), V, creep_law="none")
+    x0 = static_equilibrium(system, 0.0)
+    q, v, s = system.unpack(x0)
+    rng = np.random.default_rng(3)
+    v = v + rng.normal(scale=0.02, size=v.shape)
+    x1 = system.pack(q, v, s)
+    E0 = system.mechanical_energy(x1)
+    kinetic = 0.5 * v @ system.mass_matrix(q) @ v
+    run = integrate(system, x1, 2.0, rtol=1e-10, atol=1e-12, output_rate=50.0,
+                    backend="sksundae", events=dict(lift_off=False, nadal_duration=None))
+    assert run["status"] == "completed", run["message"]
+    E = np.array([system.mechanical_energy(x) for x in run["x"]])
+    drift = np.max(np.abs(E - E0))
+    assert drift < 1e-6 * kinetic
+    # the test can fail: with the dampers back the energy drops by a visible fraction
+    if which == "talgo":
+        damped = TopologySystem(assemble_talgo(talgo_train(damping=1.0)), straight_track(), V,
+                                creep_law="none")
+        r2 = integrate(damped, x1, 0.5, rtol=1e-8, backend="sksundae",
+                       events=dict(lift_off=False, nadal_duration=None))
+        assert E0 - damped.mechanical_energy(r2["x"][-1]) > 0.1 * kinetic
+
+
+def test_refusals_name_the_option():
+    """Inputs the kernel does not cover are refused with the option named."""
+    model = assemble_talgo(talgo_train())
+    with pytest.raises(InputError, match="irregularities"):
+        TopologySystem(model, straight_track(), V, irregularities=object())
+    with pytest.raises(InputError, match="contact"):
+        TopologySystem(model, straight_track(), V, contact="elastic")
+    from raildyn.model.assembly import assemble
+    with pytest.raises(InputError, match="reduction"):
+        TopologySystem(dataclasses.replace(assemble(talgo_train()), reduction=None),
+                       straight_track(), V)
