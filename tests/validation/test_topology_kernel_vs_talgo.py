@@ -1,0 +1,92 @@
+"""The topology kernel against the Talgo kernel (the reference): the 5-car Talgo set of
+examples/talgo_like_5.toml built as a topology and run through
+:class:`raildyn.simulation.topology_system.TopologySystem`, compared with
+:class:`raildyn.simulation.NonlinearSystem` on the same train and track."""
+
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from raildyn.model.builders.talgo import assemble_talgo
+from raildyn.simulation import NonlinearSystem, static_equilibrium
+from raildyn.simulation.integrate import integrate
+from raildyn.simulation.topology_system import TopologySystem
+from raildyn.spec.train import parse
+from raildyn.track.spec import load_track, parse_track
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+
+
+def train(restrained=False):
+    raw = tomllib.loads((EXAMPLES / "talgo_like_5.toml").read_text())
+    if restrained:
+        end = dict(condition="restrained", lateral_stiffness=2e6, lateral_damping=2e5,
+                   yaw_stiffness=5e7, yaw_damping=1e6)
+        raw["rear_end"], raw["front_end"] = dict(end), dict(end)
+    return parse(raw)
+
+
+def straight():
+    return parse_track({"name": "straight", "gauge": 1.435, "contact_distance": 1.5,
+                        "friction": 0.3, "rails": {"profile": "UIC60", "inclination": "1/40"},
+                        "segments": [{"type": "straight", "length": 2000.0}]})
+
+
+@pytest.mark.parametrize("contact", ["table", "joly"])
+@pytest.mark.parametrize("restrained", [False, True])
+def test_same_right_hand_side_on_straight_track(contact, restrained):
+    """At random small states (mm, cm/s; the bodies sunk by their static deflection) both
+    kernels give the same ẋ to 1e-10 relative: same coordinates, mass matrix, elements,
+    rigid-contact functions, normal forces and creep forces (Shen–Hedrick–Elkins on the
+    S1002/UIC60 table, or Kalker's linear law on Joly's geometry)."""
+    tr = train(restrained)
+    ref = NonlinearSystem(tr, straight(), 40.0, contact=contact)
+    top = TopologySystem(assemble_talgo(tr), straight(), 40.0, contact=contact)
+    assert top.n_states == ref.n_states and top.ndof == ref.ndof
+    rng = np.random.default_rng(7)
+    n = tr.n_rodales
+    for _ in range(4):
+        q = rng.normal(scale=1e-3, size=ref.ndof)
+        v = rng.normal(scale=1e-2, size=ref.ndof)
+        q[ref.coords.z(0):ref.coords.z(0) + n] -= 0.01
+        fr = ref.unpack(ref.fun(0.0, ref.pack(q, v)))
+        ft = top.unpack(top.fun(0.0, top.pack(q, v)))
+        np.testing.assert_array_equal(fr[0], ft[0])            # q̇ = v
+        assert np.max(np.abs(fr[1] - ft[1])) < 1e-10 * np.max(np.abs(fr[1]))
+
+
+def test_same_quasi_static_curving_on_R1500():
+    """A 6 s run at 50 m/s from the initial straight of examples/curve_R1500.toml into its
+    arc (R = 1500 m, 150 mm cant; the whole set in the arc for the last 2 s), both ends
+    restrained (the free-ended 5-car set is not steady there: its leading end diverges slowly,
+    docs/findings.md). The two kernels measure the cars in different frames (couplings vs the
+    car's centre: module docstring of raildyn.simulation.topology_kernel), so they agree to
+    the model's first order, not to rounding. Over the last second: the mean rodal positions
+    relative to the rails within 0.02 mm (of up to 6.2 mm, flange contact) and the mean yaw
+    angles within 0.02 mrad; instantaneously within 0.1 mm / 0.1 mrad (the third rodal, between
+    its flanges, still swings slowly by 0.3 mm there, so the two runs differ by a small phase);
+    the wheels' vertical and lateral forces within 1 % of the static wheel load at every
+    output point."""
+    tr = train(restrained=True)
+    track = load_track(EXAMPLES / "curve_R1500.toml")
+    ref = NonlinearSystem(tr, track, 50.0, rear_position=120.0)
+    top = TopologySystem(assemble_talgo(tr), track, 50.0, rear_position=120.0)
+    runs = []
+    for system, kw in ((ref, {}), (top, dict(backend="sksundae"))):
+        r = integrate(system, static_equilibrium(system, 0.0), 6.0, output_rate=50.0, **kw)
+        assert r["status"] == "completed", r["message"]
+        runs.append(r)
+    a, b = runs
+    tail = slice(-51, None)                          # the last second, train in the arc
+    assert np.all(a["rodal"][tail, :, 3] > 0.6)      # a_nc = 0.68 m/s²: it is curving
+    assert np.max(np.abs(a["rodal"][tail, :, 4])) > 5e-3     # and flanging
+    q0 = 0.5 * ref.model.axle_loads[None, :, None]
+    for col in (4, 2):                               # u relative to the rails, yaw
+        mean = np.abs(a["rodal"][tail, :, col].mean(0) - b["rodal"][tail, :, col].mean(0))
+        assert np.max(mean) < 2e-5
+        assert np.max(np.abs(a["rodal"][tail, :, col] - b["rodal"][tail, :, col])) < 1e-4
+    for col in (0, 1):                               # Q, Y
+        err = np.abs(a["wheel"][tail, :, :, col] - b["wheel"][tail, :, :, col]) / q0
+        assert np.max(err) < 0.01
