@@ -1,7 +1,7 @@
 """Run the benchmarks: ``python benchmarks/run.py NAME [--json] [--quick]``.
 
 NAME is one of ``modal``, ``stability``, ``contact``, ``simulate``, ``study``, ``optimise``,
-``response``, ``assembly`` or ``all``.
+``response``, ``assembly``, ``topology`` or ``all``.
 Each benchmark reports times as ratios against a baseline measured in the same process, so the
 numbers mean the same on any machine. ``--quick`` runs the cheap ones with fewer repeats (CI
 runs it so that the benchmarks cannot rot).
@@ -57,6 +57,7 @@ BENCHMARKS = {
     "optimise": _module("optimise"),
     "response": _module("response"),
     "assembly": _module("assembly"),
+    "topology": _module("topology"),
 }
 
 

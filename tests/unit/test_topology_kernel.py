@@ -7,6 +7,7 @@ import tomllib
 from pathlib import Path
 from types import SimpleNamespace
 
+import numba
 import numpy as np
 import pytest
 
@@ -158,6 +159,16 @@ def test_named_data_fields_are_the_layout():
     assert D.t_ptr.shape == (D.nb + 1,) and D.g_ptr.shape == (D.nb + 1,)
     assert D.el_row.shape == (D.n_el + 1,) and D.body_dof.shape[1] == 5
     assert D.n_ct == 6 and D.diag_w.shape == (6, 2, len(tk.DIAG_WHEEL))
+    # the compiled structure has the same fields, and shares the arrays with the Python view
+    struct_fields = [n for n, _ in tk.KernelStructType(
+        [(n, numba.typeof(getattr(D, n))) for n in names]).field_dict.items()]
+    assert struct_fields == names
+    D.w_N[:] = 1.0
+    assert np.all(D.w_N == 1.0)
+    system.reset()
+    assert np.all(D.w_N == 0.0)
+    with pytest.raises(ValueError, match="LAYOUT"):
+        tk.kernel_struct(dataclasses.make_dataclass("X", ["a"])(1))
 
 
 def _kind_fixture(kind, params):

@@ -80,6 +80,8 @@ import math
 from collections import namedtuple
 
 import numba
+from numba.core import types
+from numba.experimental import structref
 
 from ..contact.creep import creep_forces_by_id_with_coefficients
 from ..contact.creepage import contact_creepages_nb
@@ -89,7 +91,7 @@ from ..model.kind_laws import element_law
 from ..track.alignment import angles_by_distance_into
 from .nonlinear import _ppoly_into, band_cholesky, band_solve
 
-__all__ = ["LAYOUT", "KernelData", "rhs", "jacobian", "DIAG_WHEEL", "DIAG_BODY"]
+__all__ = ["LAYOUT", "KernelData", "KernelStruct", "kernel_struct", "rhs", "jacobian", "DIAG_WHEEL", "DIAG_BODY"]
 
 DIAG_WHEEL = ("Q", "Y", "N", "contact_angle", "xi", "eta", "spin", "X", "T", "M", "a", "b")
 """Columns of the per-wheel diagnostics (n_contact, 2, 12): the Talgo kernel's."""
@@ -208,36 +210,61 @@ LAYOUT = (
 )
 
 KernelData = namedtuple("KernelData", [name for name, _ in LAYOUT])
-"""The kernel's named data (fields and meaning: :data:`LAYOUT`)."""
+"""The kernel's named data as Python sees it (fields and meaning: :data:`LAYOUT`); the
+kernel takes the same fields as a :class:`KernelStruct` (:func:`kernel_struct`)."""
+
+
+@structref.register
+class KernelStructType(types.StructRef):
+    """numba type of :class:`KernelStruct` (fields: :data:`LAYOUT`)."""
+
+    def preprocess_fields(self, fields):
+        return tuple((name, types.unliteral(typ)) for name, typ in fields)
+
+
+class KernelStruct(structref.StructRefProxy):
+    """The kernel's named data as one numba structure (a pointer to unbox per call, where a
+    named tuple of ~100 arrays costs ~15 µs per call from Python)."""
+
+
+structref.define_proxy(KernelStruct, KernelStructType, [name for name, _ in LAYOUT])
+
+
+def kernel_struct(data: KernelData) -> KernelStruct:
+    """The :class:`KernelStruct` of ``data`` (same arrays, shared: writes from Python into an
+    array of ``data`` are seen by the kernel). Field names are checked against
+    :data:`LAYOUT`."""
+    names = [name for name, _ in LAYOUT]
+    if tuple(names) != tuple(getattr(data, "_fields", ())):
+        raise ValueError("kernel data fields differ from LAYOUT")
+    return KernelStruct(*[getattr(data, n) for n in names])
 
 
 @numba.njit(cache=True)
-def _wheel_creep(N, wk, o, D, solid):
+def _wheel_creep(N, wk, o, mode, law, shear, mu, corr, f11, f22, f23, f33, solid):
     """Creep forces (X, T, M) and Hertz semi-axes (a, b) of one wheel at normal force N (the
-    Talgo kernel's ``_wheel_creep`` with named data): ``wk[o:o + 12]`` the wheel's geometry
-    and creepages, ``wk[24 + 4 o / 12:][:4]`` Kalker's C11 … C33."""
+    Talgo kernel's ``_wheel_creep`` with named arguments): ``wk[o:o + 12]`` the wheel's
+    geometry and creepages, ``wk[24 + 4 o / 12:][:4]`` Kalker's C11 … C33."""
     xi = wk[o + 6]
     eta = wk[o + 7]
     sp = wk[o + 8]
-    law = D.creep_law
-    if D.mode == 0:
+    if mode == 0:
         c = N ** (1.0 / 3.0) if N > 0.0 else 0.0
         ha = wk[o + 9] * c
         hb = wk[o + 10] * c
         oc = 24 + (o // 12) * 4
         X, T, M = creep_forces_by_id_with_coefficients(law, wk[oc], wk[oc + 1], wk[oc + 2],
                                                        wk[oc + 3], xi, eta, sp, N, ha, hb,
-                                                       D.shear, D.mu, D.correction,
-                                                       solid == 0)
+                                                       shear, mu, corr, solid == 0)
         return X, T, M, ha, hb
     on = 1.0 if law != 0 else 0.0
-    X = -on * D.f11 * xi if solid == 1 else 0.0
-    T = on * (-D.f22 * eta - D.f23 * sp)
-    M = on * (D.f23 * eta - D.f33 * sp)
+    X = -on * f11 * xi if solid == 1 else 0.0
+    T = on * (-f22 * eta - f23 * sp)
+    M = on * (f23 * eta - f33 * sp)
     return X, T, M, 0.0, 0.0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _frames(t, D, static):
     """Frame angles at every frame point and the δ of every frame pair (module docstring)."""
     V = D.speed
@@ -272,7 +299,7 @@ def _frames(t, D, static):
         D.w_deltadd[k, 4] = V2 * (ang[1, b] - ang[1, m])
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _contact_geometry(D, c, u, ud, psi):
     """Γw, Γθ and their derivatives at u (table or Joly): (w, w1, w2, th, th1, th2, w_ψ)."""
     if D.mode == 0:
@@ -429,7 +456,7 @@ def _forces(t, x, D, static, want_diag, xdot):
     return nlift
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _contact_forces(t, D, c, want_diag, xdot, static):
     """Contact body c: the generalised forces of its eliminated z, φ and of the wheel–rail
     forces (the Talgo kernel's per-rodal contact code, module docstring)."""
@@ -519,6 +546,7 @@ def _contact_forces(t, D, c, want_diag, xdot, static):
         wk[o + 7] = eta
         wk[o + 8] = sp
     # normal forces: Newton on (N_L, N_R) as the Talgo kernel (nonlinear._forces)
+    cp = (D.mode, D.creep_law, D.shear, D.mu, D.correction, D.f11, D.f22, D.f23, D.f33, solid)
     a11 = wk[3]
     a12 = wk[15]
     a21 = wk[5] * wk[3] - wk[1] * wk[4]
@@ -548,8 +576,8 @@ def _contact_forces(t, D, c, want_diag, xdot, static):
     XL = TL = ML = haL = hbL = 0.0
     XR = TR = MR = haR = hbR = 0.0
     for it in range(30):
-        XL, TL, ML, haL, hbL = _wheel_creep(NL, wk, 0, D, solid)
-        XR, TR, MR, haR, hbR = _wheel_creep(NR, wk, 12, D, solid)
+        XL, TL, ML, haL, hbL = _wheel_creep(NL, wk, 0, *cp)
+        XR, TR, MR, haR, hbR = _wheel_creep(NR, wk, 12, *cp)
         f1 = a11 * NL + a12 * NR + wk[4] * TL + wk[16] * TR - Rw
         f2 = a21 * NL + a22 * NR + l1 * TL + l2 * TR - Rt
         if D.mode == 1 or D.creep_law == 0:
@@ -562,10 +590,10 @@ def _contact_forces(t, D, c, want_diag, xdot, static):
         if not have_slope:
             dTL = 0.0
             if NL + hL > 0.0:
-                dTL = (_wheel_creep(NL + hL, wk, 0, D, solid)[1] - TL) / hL
+                dTL = (_wheel_creep(NL + hL, wk, 0, *cp)[1] - TL) / hL
             dTR = 0.0
             if NR + hL > 0.0:
-                dTR = (_wheel_creep(NR + hL, wk, 12, D, solid)[1] - TR) / hL
+                dTR = (_wheel_creep(NR + hL, wk, 12, *cp)[1] - TR) / hL
             have_slope = True
         elif it > 0:
             if abs(NL - NLo) > hL:
@@ -586,8 +614,8 @@ def _contact_forces(t, D, c, want_diag, xdot, static):
         NL -= dNL
         NR -= dNR
     if not settled:
-        XL, TL, ML, haL, hbL = _wheel_creep(NL, wk, 0, D, solid)
-        XR, TR, MR, haR, hbR = _wheel_creep(NR, wk, 12, D, solid)
+        XL, TL, ML, haL, hbL = _wheel_creep(NL, wk, 0, *cp)
+        XR, TR, MR, haR, hbR = _wheel_creep(NR, wk, 12, *cp)
     D.w_N[c, 0] = NL
     D.w_N[c, 1] = NR
     D.w_dT[c, 0] = dTL

@@ -438,6 +438,7 @@ class TopologySystem:
         missing = set(tk.KernelData._fields) ^ set(f)
         assert not missing, missing
         self.data = tk.KernelData(**f)
+        self._kd = tk.kernel_struct(self.data)
         self._jw = (np.zeros(self.n_states), np.zeros(self.n_states), np.zeros(self.n_states))
         typ = np.full(self.n_states, 1e-3)
         typ[pos_v] = 1e-2
@@ -477,19 +478,19 @@ class TopologySystem:
 
     def rhs(self, t, x, xdot):
         """Fill ``xdot`` with dx/dt at (t, x) (CVODE signature)."""
-        tk.rhs(float(t), x, self.data, xdot, 0, False)
+        tk.rhs(float(t), x, self._kd, xdot, 0, False)
 
     def fun(self, t, x):
         """dx/dt at (t, x) as a new array (solve_ivp signature)."""
         out = np.empty(self.n_states)
-        tk.rhs(float(t), np.ascontiguousarray(x, dtype=float), self.data, out, 0, False)
+        tk.rhs(float(t), np.ascontiguousarray(x, dtype=float), self._kd, out, 0, False)
         return out
 
     def jac(self, t, x, xdot, J):
         """∂ẋ/∂x at (t, x) into ``J`` (CVODE ``jacfn`` signature; full matrix, forward
         differences in one compiled call)."""
         f0, f1, xp = self._jw
-        tk.jacobian(float(t), np.ascontiguousarray(x, dtype=float), self.data, J, f0, f1, xp,
+        tk.jacobian(float(t), np.ascontiguousarray(x, dtype=float), self._kd, J, f0, f1, xp,
                     self._typ)
 
     def static_residual(self, t, qs):
@@ -497,7 +498,7 @@ class TopologySystem:
         nq = self.ndof
         x = self.pack(qs[:nq], np.zeros(nq), qs[nq:])
         out = np.zeros(self.n_states)
-        tk.rhs(float(t), x, self.data, out, 0, True)
+        tk.rhs(float(t), x, self._kd, out, 0, True)
         return np.concatenate([out[:nq], out[2 * nq:2 * nq + self.n_internal]])
 
     def diagnostics(self, t, x):
@@ -505,13 +506,13 @@ class TopologySystem:
         forces with the accelerations (the Talgo kernel's columns)."""
         x = np.ascontiguousarray(x, dtype=float)
         xdot = np.zeros(self.n_states)
-        tk.rhs(float(t), x, self.data, xdot, 1, False)
-        lifts = tk.rhs(float(t), x, self.data, xdot, -1, False)
+        tk.rhs(float(t), x, self._kd, xdot, 1, False)
+        lifts = tk.rhs(float(t), x, self._kd, xdot, -1, False)
         return xdot, self.data.diag_w.copy(), self.data.diag_r.copy(), lifts
 
     def body_dofs(self, x, t=0.0):
         """The body degrees of freedom b at (t, x) (reduction order)."""
-        tk.rhs(float(t), np.ascontiguousarray(x, dtype=float), self.data,
+        tk.rhs(float(t), np.ascontiguousarray(x, dtype=float), self._kd,
                np.zeros(self.n_states), 0, True)
         return self.data.w_b.copy()
 

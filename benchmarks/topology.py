@@ -1,0 +1,59 @@
+"""Benchmark: the topology kernel against the Talgo kernel (issue 9, performance section).
+
+The 5-car Talgo set of ``examples/talgo_like_5.toml`` on ``examples/curve_R1500.toml`` at
+a_nc = 1.2 m/s² (the demo's speed), from the static equilibrium on the initial straight for
+``T_END`` s, CVODE BDF with the default tolerances, through
+
+* ``talgo``: the Talgo kernel (:class:`raildyn.simulation.NonlinearSystem`) with its direct
+  CVODE backend (compiled callbacks, coloured Jacobian);
+* ``talgo-sksundae``: the same kernel through scikit-sundae's Python callbacks;
+* ``topology``: the topology kernel (:class:`raildyn.simulation.topology_system.
+  TopologySystem`, the same set built as a topology) through scikit-sundae.
+
+Reported: simulated seconds per wall second of each (best of ``REPEATS``; compilation is done
+by a first short run and not counted) and the ratio topology / talgo in the same process.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+EX = Path(__file__).resolve().parents[1] / "examples"
+T_END = 6.0
+REPEATS = 3
+
+
+def run(quick: bool = False):
+    from raildyn.model.builders.talgo import assemble_talgo
+    from raildyn.simulation import NonlinearSystem, resolve_speed, static_equilibrium
+    from raildyn.simulation.integrate import integrate
+    from raildyn.simulation.topology_system import TopologySystem
+    from raildyn.spec.train import load
+    from raildyn.track.spec import load_track
+    train = load(EX / "talgo_like_5.toml")
+    track = load_track(EX / "curve_R1500.toml")
+    speed = resolve_speed(track, alat=1.2)
+    t_end = 0.5 if quick else T_END
+    repeats = 1 if quick else REPEATS
+    systems = {"talgo": (NonlinearSystem(train, track, speed), {}),
+               "talgo-sksundae": (NonlinearSystem(train, track, speed),
+                                  dict(backend="sksundae")),
+               "topology": (TopologySystem(assemble_talgo(train), track, speed),
+                            dict(backend="sksundae"))}
+    row = {"name": "topology", "speed": speed, "t_end": t_end}
+    for name, (system, kw) in systems.items():
+        x0 = static_equilibrium(system, 0.0)
+        integrate(system, x0, 0.05, **kw)                 # compile / load the kernels
+        best = None
+        for _ in range(repeats):
+            r = integrate(system, x0, t_end, **kw)
+            simulated = float(r["t"][-1])
+            rate = simulated / r["wall_s"]
+            best = rate if best is None else max(best, rate)
+        row[f"{name}_status"] = r["status"]
+        row[f"{name}_sim_s_per_wall_s"] = best
+    row["ratio_topology_over_talgo"] = row["topology_sim_s_per_wall_s"] / row[
+        "talgo_sim_s_per_wall_s"]
+    row["ratio_topology_over_talgo_sksundae"] = row["topology_sim_s_per_wall_s"] / row[
+        "talgo-sksundae_sim_s_per_wall_s"]
+    return row
