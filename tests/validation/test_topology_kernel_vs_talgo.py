@@ -90,3 +90,36 @@ def test_same_quasi_static_curving_on_R1500():
     for col in (0, 1):                               # Q, Y
         err = np.abs(a["wheel"][tail, :, :, col] - b["wheel"][tail, :, :, col]) / q0
         assert np.max(err) < 0.01
+
+
+def test_bogie_car_curving_balances_the_frame_loads():
+    """A conventional car on two bogies (tests/unit/test_topology_kernel.py::bogie_car, built
+    with the topology API) run at 50 m/s from the initial straight of
+    examples/curve_R1500.toml into its arc (a_nc = V²/R cos αx − g sin αx = 0.68 m/s²): at the
+    end, quasi-static in the arc, the wheels' vertical forces sum to the bodies' load in the
+    canted frame, Σ m (g cos αx + V²κ sin αx) (1.2 % above the weight), within 0.05 %, and
+    their lateral forces in the track plane to Σ m a_nc within 3 % (the leading wheelsets are
+    near their flanges, where the smoothed table's Γw′ and contact angle agree less well; the
+    Talgo kernel shares this); the leading wheelset of each bogie runs outwards of the trailing
+    one, both to the outer (right, u < 0) rail."""
+    import sys
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "unit"))
+    from test_topology_kernel import bogie_car
+    model = bogie_car()
+    track = load_track(EXAMPLES / "curve_R1500.toml")
+    V = 50.0
+    system = TopologySystem(model, track, V, rear_position=170.0)
+    run = integrate(system, static_equilibrium(system, 0.0), 300.0 / V, output_rate=50.0,
+                    backend="sksundae")
+    assert run["status"] == "completed", run["message"]
+    wheels, gears = run["wheel"][-1], run["rodal"][-1]
+    mass = sum(b.mass for b in model.reduction.topology.bodies)
+    cant = np.arcsin(0.150 / 1.5)
+    vertical = mass * (9.81 * np.cos(cant) + V ** 2 / 1500.0 * np.sin(cant))
+    assert wheels[:, :, 0].sum() == pytest.approx(vertical, rel=5e-4)
+    a_nc = gears[0, 3]
+    assert a_nc == pytest.approx(V ** 2 / 1500.0 * np.cos(cant) - 9.81 * np.sin(cant), rel=1e-6)
+    lateral = (wheels[:, 1, 1] - wheels[:, 0, 1]).sum()
+    assert lateral == pytest.approx(mass * a_nc, rel=0.03)
+    u = gears[:, 4]                                  # wheelsets rear to front
+    assert np.all(u < 0) and u[1] < u[0] and u[3] < u[2]
