@@ -26,13 +26,21 @@ def test_modes_json(name, capsys):
     np.testing.assert_allclose(got, ref, rtol=1e-9, atol=1e-9)
 
 
-@pytest.mark.parametrize("name", FILES)
-def test_stability_json(name, capsys, tmp_path):
-    assert main(["stability", str(EXAMPLES / name), "--speeds", "20:100:40", "--tolerance", "5", "--json",
-                 "--out", str(tmp_path)]) == 0
+@pytest.mark.parametrize("name, speeds", [("cooperrider_car.toml", [100.0, 108.0, 116.0]),
+                                          ("tgv_like.toml", [20.0, 60.0]),
+                                          ("talgo_like_13_power_heads.toml", [10.0, 30.0])])
+def test_stability_json(name, speeds, capsys, tmp_path):
+    spec = f"{speeds[0]:g}:{speeds[-1]:g}:{speeds[1] - speeds[0]:g}"
+    files = ["--out", str(tmp_path)] if name == "cooperrider_car.toml" else []
+    assert main(["stability", str(EXAMPLES / name), "--speeds", spec, "--tolerance", "1",
+                 "--json"] + files) == 0
     out = json.loads(capsys.readouterr().out)
-    assert out["speeds"] == [20.0, 60.0, 100.0]
-    assert (tmp_path / "stability.nc").stat().st_size > 1000
+    assert out["speeds"] == speeds
+    if name == "cooperrider_car.toml":      # docs/findings.md: 108.4 m/s
+        assert (tmp_path / "stability.nc").stat().st_size > 1000
+        assert 107.0 < out["critical_speed"] < 110.0
+    else:                                   # stable over these speeds (docs/findings.md)
+        assert out["critical_speed"] is None and min(out["min_damping_ratio"]) > 0.0
 
 
 def test_modes_table_output(capsys):
