@@ -298,3 +298,24 @@ def test_a_power_car_at_the_rear_only_leaves_the_leading_end_divergence():
     free = raildyn.modes(raildyn.load(EXAMPLES / "talgo_like_13.toml"), speed=50.0).eigenvalues
     grow = lam[np.abs(lam.imag) < 1e-6].real.max()
     assert grow == pytest.approx(free[np.abs(free.imag) < 1e-6].real.max(), rel=0.02)
+
+
+def test_a_consist_of_the_free_set_alone_is_the_talgo_model():
+    """The articulated set placed in a consist by itself (free ends) gives the Talgo builder's
+    model: same coordinates, same M, K, D0, D1, G, Sf, Sq, Ss and loads (the consist only
+    re-embeds its stations)."""
+    d = read_toml(HEADS)
+    d["consist"] = ["talgo"]
+    d.pop("couplings")
+    d["contact"].pop("f11")
+    alone = raildyn.assemble(parse(d))
+    ref = raildyn.assemble(raildyn.load(EXAMPLES / "talgo_like_13.toml"))
+    assert alone.coordinate_names == ref.coordinate_names
+    for k in ("M", "K", "D0", "D1", "G"):
+        np.testing.assert_allclose(getattr(alone, k), getattr(ref, k), rtol=0,
+                                   atol=1e-12 * np.abs(getattr(ref, k)).max())
+    # internal states may come in another order: compare the state matrices' spectra
+    np.testing.assert_allclose(alone.axle_loads, ref.axle_loads, rtol=1e-14)
+    a = np.sort_complex(raildyn.modes(alone, 40.0).eigenvalues)
+    b = np.sort_complex(raildyn.modes(ref, 40.0).eigenvalues)
+    np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-9)

@@ -501,6 +501,9 @@ def _parse_consist(raw: Mapping[str, Any], source: str | None) -> Consist:
     if n_sets > 1:
         raise InputError("consist", "lists the articulated set more than once; a file "
                          "describes one articulated set (its top-level composition)")
+    if n_sets == 0 and "nonlinear" in talgo_part:
+        raise InputError("nonlinear", "the nonlinear simulation data are read for an "
+                         "articulated set only; this consist has none (remove [nonlinear])")
     if n_sets == 0 and talgo_part:
         raise InputError(sorted(talgo_part)[0], "describes an articulated set, but no "
                          "vehicle of kind 'articulated_set' is in the consist")
