@@ -319,3 +319,18 @@ def test_a_consist_of_the_free_set_alone_is_the_talgo_model():
     a = np.sort_complex(raildyn.modes(alone, 40.0).eigenvalues)
     b = np.sort_complex(raildyn.modes(ref, 40.0).eigenvalues)
     np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-9)
+
+
+def test_coordinates_by_position_keep_the_matrices_banded():
+    """Coordinates ordered by position along the train: in the 153-coordinate TGV-like train
+    every coupling reaches at most two carbodies' worth of coordinates (half-bandwidth ≤ 40,
+    against 152 for an arbitrary order); the mass matrix's only off-diagonal terms are the
+    Jakobs chain's (natural coordinates)."""
+    m = raildyn.assemble(raildyn.load(TGV))
+    for k in ("M", "K", "D0"):
+        A = getattr(m, k)
+        i, j = np.nonzero(np.abs(A) > 1e-12 * np.abs(A).max())
+        assert np.abs(i - j).max() <= 40, k
+    assert np.count_nonzero(np.diag(raildyn.assemble(raildyn.load(COOPER)).M)) == 23
+    assert np.allclose(raildyn.assemble(raildyn.load(COOPER)).M,
+                       np.diag(np.diag(raildyn.assemble(raildyn.load(COOPER)).M)))
