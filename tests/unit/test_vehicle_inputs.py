@@ -169,3 +169,17 @@ def test_fields_of_another_kind_are_refused(cooper, tgv):
     d = read_toml(EXAMPLES / "talgo_like_13_power_heads.toml")
     _raises(_with(d, "vehicle_types.talgo.bogie", "motor"), "vehicle_types.talgo.bogie",
             "top-level composition")
+
+
+def test_too_large_a_consist_is_refused_up_front(cooper):
+    d = _with(cooper, "consist", ["cooperrider*200"])
+    d["couplings"] = ["c"] * 199
+    d["couplers"] = {"c": {"kx": 1e7}}
+    _raises(d, "consist", "4600 independent coordinates")
+
+
+def test_coordinate_count_estimate_is_exact(cooper, tgv):
+    from raildyn.spec.vehicles import _coordinates
+    for data in (cooper, tgv, read_toml(EXAMPLES / "talgo_like_13_power_heads.toml")):
+        desc = parse(copy.deepcopy(data))
+        assert sum(_coordinates(v) for v in desc.vehicles) == raildyn.assemble(desc).ndof

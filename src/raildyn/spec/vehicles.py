@@ -37,7 +37,8 @@ from typing import Any, Mapping
 
 from ..errors import InputError
 from .schema import Field, ListOf, MapOf, Table, apply_overrides, read_toml, validate
-from .train import (CONTACT, MODEL, TRAIN_SCHEMA, LinearContact, ModelOptions, Rig, Train)
+from .train import (CONTACT, MAX_CARS, MODEL, TRAIN_SCHEMA, LinearContact, ModelOptions, Rig,
+                    Train)
 from .train import parse as parse_talgo
 
 __all__ = ["CONSIST_SCHEMA", "Consist", "BogieCar", "JakobsSet", "ArticulatedSet",
@@ -616,6 +617,7 @@ def _parse_consist(raw: Mapping[str, Any], source: str | None) -> Consist:
         _check_vehicle(veh, path)
         vehicles.append(veh)
         x0 += veh.length
+    _check_size(vehicles)
     xs, wheels = [], []
     for veh in vehicles:
         for x, w in _stations(veh):
@@ -639,6 +641,31 @@ def _parse_consist(raw: Mapping[str, Any], source: str | None) -> Consist:
                    elements=elements,
                    contact=c, options=opts, station_x=tuple(xs), station_wheels=tuple(wheels),
                    source=source, raw=raw)
+
+
+#: Most independent coordinates of a consist: those of the largest articulated set
+#: (``spec.train.MAX_CARS`` cars, 4 N + 3), beyond which a dense eigen-analysis does not fit
+#: a workstation.
+MAX_COORDINATES = 4 * MAX_CARS + 3
+
+
+def _coordinates(veh) -> int:
+    """Independent coordinates of a vehicle: 5 per carbody and bogie frame, 2 per wheelset
+    (a bogie car: 23); a Jakobs set's chain 3 N + 2; an articulated set 4 N + 3 (N cars)."""
+    if isinstance(veh, BogieCar):
+        return 5 + 2 * (5 + 2 * 2)
+    if isinstance(veh, JakobsSet):
+        n = len(veh.carbodies)
+        return 3 * n + 2 + (n + 1) * (5 + 2 * 2)
+    return 4 * veh.train.n_cars + 3
+
+
+def _check_size(vehicles) -> None:
+    n = sum(_coordinates(v) for v in vehicles)
+    if n > MAX_COORDINATES:
+        raise InputError("consist", f"gives {n} independent coordinates ({2 * n} states); at "
+                         f"most {MAX_COORDINATES} can be analysed (about "
+                         f"{6 * 8.0 * MAX_COORDINATES ** 2 / 1e9:.2g} GB of matrices)")
 
 
 def _check_vehicle(veh, path: str) -> None:
