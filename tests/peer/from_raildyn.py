@@ -47,9 +47,13 @@ def neutral_description(topology):
     if any(c.kind not in ("joint",) for c in topology.constraints):
         raise ValueError("only articulation joints can be mapped")
     by_name = {b.name: b for b in topology.bodies}
-    bodies = [Body(b.name, b.mass, tuple(b.inertia), (b.x, 0.0, b.height),
-                   frozenset(_HELD_ALWAYS + tuple(d for d in BODY_DOFS if d not in b.dofs)))
-              for b in topology.bodies]
+    bodies = []
+    for b in topology.bodies:
+        held = frozenset(_HELD_ALWAYS + tuple(d for d in BODY_DOFS if d not in b.dofs))
+        # a held rotation's inertia does not matter (raildyn gives a wheelset's pitch none)
+        inertia = tuple(i if (i > 0 or r not in held) else 1.0
+                        for i, r in zip(b.inertia, ("roll", "pitch", "yaw")))
+        bodies.append(Body(b.name, b.mass, inertia, (b.x, 0.0, b.height), held))
     springs = []
     for c in topology.connections:
         a = by_name[c.body_a]

@@ -51,3 +51,58 @@ def test_articulated_pair_matches_exudyn():
     assert ours.size == theirs.size == 8
     np.testing.assert_allclose(ours, theirs, rtol=5e-3)
     np.testing.assert_allclose(ours, theirs, rtol=1e-9)     # in fact to round-off
+
+
+# --- the vehicles of the issue: wheels held by stiff springs (contact replaced) -------------
+
+EXAMPLES = __import__("pathlib").Path(__file__).resolve().parents[2] / "examples"
+HELD_K = 5.0e8      # N/m per wheel laterally and vertically: a stiff hold, not a rigid one
+
+
+def _held_model(description):
+    import raildyn
+    from raildyn.model.builders import hold_wheels
+    model = raildyn.assemble(description)
+    c = description.contact
+    topo = hold_wheels(model.reduction.topology, HELD_K, HELD_K, c.e0, c.r0)
+    held = model_from_topology(description, topo, contact=c, geometry=model.geometry,
+                               solid=tuple(w == "solid" for w in description.station_wheels),
+                               gravity=description.options.gravity)
+    return topo, held
+
+
+def _suspension_modes(topo, model, f_max=30.0):
+    ours = raildyn_undamped_frequencies(model)
+    theirs, _ = exudyn_modes(*neutral_description(topo))
+    assert ours.size == theirs.size
+    keep = ours < f_max             # the suspension modes (the held wheels' lie above 50 Hz)
+    return ours[keep], theirs[keep]
+
+
+def test_conventional_car_suspension_modes_match_exudyn():
+    """The Cooperrider car (carbody, two bogies, four solid wheelsets; DYTSI's parameters)
+    on held wheels: every suspension mode below 30 Hz within 0.5 %."""
+    import raildyn
+    topo, model = _held_model(raildyn.load(EXAMPLES / "cooperrider_car.toml"))
+    ours, theirs = _suspension_modes(topo, model)
+    assert ours.size >= 14
+    np.testing.assert_allclose(ours, theirs, rtol=5e-3)
+
+
+def test_three_car_jakobs_set_suspension_modes_match_exudyn():
+    """Three carbodies of the TGV-like set on four Jakobs bogies, articulated above the shared
+    bogies (joints on y and z), wheels held: every suspension mode below 30 Hz within 0.5 %."""
+    import copy
+
+    from raildyn.spec.schema import read_toml
+    from raildyn.spec.vehicles import parse
+    raw = copy.deepcopy(read_toml(EXAMPLES / "tgv_like.toml"))
+    raw["consist"], raw["couplings"] = ["trailers"], []
+    raw["vehicle_types"]["trailers"]["carbodies"] = ["trailer*3"]
+    raw["vehicle_types"]["trailers"]["bogies"] = ["jakobs*4"]
+    topo, model = _held_model(parse(raw))
+    assert sum(b.kind == "car" for b in topo.bodies) == 3
+    assert sum(c.joint is not None for c in topo.constraints) == 4      # 2 joints × (y, z)
+    ours, theirs = _suspension_modes(topo, model)
+    assert ours.size >= 20
+    np.testing.assert_allclose(ours, theirs, rtol=5e-3)

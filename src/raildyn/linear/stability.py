@@ -17,14 +17,13 @@ import scipy.optimize
 
 from ..errors import AnalysisError, InputError
 from ..model.assembly import check_speed
+from ..model.linear_model import UNSTABLE_SIGMA
 from ..results.modal import OSCILLATORY_HZ, StabilityResult
 from ..spec.schema import check_number
 from .modal import as_model, check_dense_size, mass_inverse_products, modes, state_matrix
 
 __all__ = ["stability", "parse_speed_range", "track_modes"]
 
-# σ above this counts as unstable [1/s]: eigenvalue round-off of a 100-state model is ~1e-12.
-UNSTABLE_SIGMA = 1e-9
 
 
 def parse_speed_range(text: str, option: str = "--speeds") -> np.ndarray:

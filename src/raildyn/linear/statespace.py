@@ -39,7 +39,8 @@ import scipy.linalg
 
 from ..errors import InputError, ModelError
 from ..model.assembly import INPUT_CHANNELS, Model, check_speed
-from ..model.sensors import RunningGearSensor, Sensor, default_sensors, resolve_sensors
+from ..model.sensors import (RunningGearSensor, Sensor, default_sensors, resolve_body_sensors,
+                             resolve_sensors)
 from ..spec.train import Train
 from .modal import as_model, state_matrix
 
@@ -245,6 +246,8 @@ def _outputs(model: Model, speed: float, sensors, gravity_in_lateral: bool) -> _
     rows = _OutputRows()
     train = model.description
     g = train.options.gravity
+    if not isinstance(train, Train):
+        return _topology_outputs(model, speed, sensors, gravity_in_lateral, rows)
     for s in _sensor_list(train, sensors):
         if isinstance(s, RunningGearSensor):
             # the frame's lateral specific force at its axle, ü + g θ (θ = its roll, with the
@@ -265,21 +268,47 @@ def _outputs(model: Model, speed: float, sensors, gravity_in_lateral: bool) -> _
         rows.add(f"{s.name}.az", "m/s^2", ca=vert)
     v = check_speed(speed)
     for j in range(train.n_rodales):
-        c = _element(model, f"contact {j + 1}")
-        Kl = c.stiffness
-        Dl = c.damping_over_speed / v
         # ΣY: the contact's force on the rodal lateral coordinate u in the track plane, first
         # row of −K d − D ḋ (eq. 3.5: creep and the normal forces' lateral components; with
         # Joly's θ = κ u eliminated it also carries κ times the contact roll moment, which
         # reacts the rodal's roll inertia and gyroscopic moment — a few % of its mass). The
         # absolute lateral force adds −W θc (the F map), which Y in track axes does not carry
-        rows.add(f"gear{j + 1}.wheel_rail_lateral_force", "N",
-                 cq=-(Kl @ c.J)[0], cv=-(Dl @ c.J)[0],
-                 d0=-(Kl @ c.E)[0], d1=-(Kl @ c.E_slope / v + Dl @ c.E_rate)[0])
+        _contact_force_rows(rows, _element(model, f"contact {j + 1}"), v,
+                            f"gear{j + 1}.wheel_rail_lateral_force")
     for j in range(train.n_rodales):
         s = _element(model, f"air springs {j + 1}")
         rows.add(f"gear{j + 1}.secondary_lateral_stroke", "m", cq=s.J[0], d0=s.E[0])
         rows.add(f"gear{j + 1}.secondary_vertical_stroke", "m", cq=s.J[1], d0=s.E[1])
+    return rows
+
+
+def _contact_force_rows(rows: _OutputRows, c, v: float, name: str) -> None:
+    """ΣY of one running gear: the contact's force on its lateral coordinate in the track
+    plane, first row of −K d − D ḋ (see :func:`_outputs`)."""
+    Kl, Dl = c.stiffness, c.damping_over_speed / v
+    rows.add(name, "N", cq=-(Kl @ c.J)[0], cv=-(Dl @ c.J)[0], d0=-(Kl @ c.E)[0],
+             d1=-(Kl @ c.E_slope / v + Dl @ c.E_rate)[0])
+
+
+def _topology_outputs(model: Model, speed: float, sensors, gravity_in_lateral: bool,
+                      rows: _OutputRows) -> _OutputRows:
+    """Outputs of a model built from a topology (consists): carbody sensors from the bodies'
+    kinematics (:class:`raildyn.model.sensors.BodySensor`) and every running gear's ΣY."""
+    red = model.reduction
+    if red is None:
+        raise ModelError("the model has no topology: no sensors can be placed on it")
+    g = model.description.options.gravity
+    for s in resolve_body_sensors(red.topology, sensors):
+        Tq, _ = red.rows(s.body)          # y, z, roll, pitch, yaw over q
+        # the point (x, y, z) from the centre of mass: d_y = y + ψ x − φ z, d_z = z + φ y − χ x
+        lat = Tq[0] + s.x * Tq[4] - s.z * Tq[2]
+        vert = Tq[1] + s.y * Tq[2] - s.x * Tq[3]
+        rows.add(f"{s.name}.ay", "m/s^2", ca=lat,
+                 cq=(g * Tq[2] if gravity_in_lateral else None))
+        rows.add(f"{s.name}.az", "m/s^2", ca=vert)
+    v = check_speed(speed)
+    for c in sorted((e for e in model.elements if e.kind == "contact"), key=lambda e: e.index):
+        _contact_force_rows(rows, c, v, f"gear{c.index + 1}.wheel_rail_lateral_force")
     return rows
 
 
@@ -310,7 +339,8 @@ def state_space(system, speed: float, sensors=None,
     """
     model = as_model(system)
     v = check_speed(speed)
-    if model.is_rig or not isinstance(model.description, Train):
+    if model.is_rig or not (isinstance(model.description, Train)
+                            or model.reduction is not None):
         raise InputError("system", f"{model.description.name!r} is not an articulated train "
                          "model (a rig has no carbody; the simplified lateral model of thesis "
                          "§5.7 has fixed running gears and no track input); the response "

@@ -18,7 +18,7 @@ from ..contact.linear import JolyGeometry
 from ..errors import InputError
 from .elements import Element
 
-__all__ = ["Model", "check_speed", "MIN_SPEED", "finish_model"]
+__all__ = ["Model", "check_speed", "MIN_SPEED", "finish_model", "UNSTABLE_SIGMA"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -99,6 +99,10 @@ def check_speed(speed: float, name: str = "speed") -> float:
                          "V → 0)")
     return v
 
+
+#: σ above this counts as unstable [1/s]: eigenvalue round-off of a 100-state model is ~1e-12
+#: (an undamped mode, such as the Cooperrider bogies' pitch, has σ ≈ ±1e-15).
+UNSTABLE_SIGMA = 1e-9
 
 # Slowest speed of the linear model [m/s]: below it D1/V swamps the other terms by many orders
 # of magnitude and the eigenvalues are round-off (1e-300 m/s gave 1e+280 1/s, silently).

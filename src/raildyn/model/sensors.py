@@ -24,8 +24,9 @@ import numpy as np
 
 from ..errors import InputError
 
-__all__ = ["Sensor", "RunningGearSensor", "default_sensors", "running_gear_sensors",
-           "resolve_sensors", "floor_height", "HEIGHT_ABOVE_FLOOR", "DEFAULT_FLOOR_HEIGHT",
+__all__ = ["Sensor", "RunningGearSensor", "BodySensor", "default_sensors",
+           "running_gear_sensors", "resolve_sensors", "topology_sensors", "resolve_body_sensors",
+           "carbodies", "BODY_SENSOR_FIELDS", "floor_height", "HEIGHT_ABOVE_FLOOR", "DEFAULT_FLOOR_HEIGHT",
            "SENSOR_FIELDS", "RUNNING_GEAR_SENSOR_FIELDS"]
 
 HEIGHT_ABOVE_FLOOR = 1.0
@@ -169,5 +170,88 @@ def resolve_sensors(train, sensors=None) -> list:
             raise InputError(f"{where}.position", f"got {s.position!r} m; expected 0 … {a:g} m "
                              f"(the length of car {s.car}, from its rear coupling)")
         names.add(s.name)
+        out.append(s)
+    return out
+
+
+@dataclass(frozen=True)
+class BodySensor:
+    """A point fixed to a body of a topology model (consists of bogie cars, Jakobs sets,
+    power cars): ``x, y, z`` from the body's centre of mass [m] (x forward, y left, z up).
+    It reads the body's specific force there: lateral ÿ + g φ, vertical z̈."""
+
+    name: str
+    body: str
+    x: float = 0.0
+    y: float = 0.0
+    z: float = 0.0
+
+
+BODY_SENSOR_FIELDS = ("name", "body", "x", "y", "z")
+
+
+def carbodies(topology) -> list:
+    """The carbodies of a topology from the rear to the front (bodies of kind ``"car"``)."""
+    return sorted((b for b in topology.bodies if b.kind == "car"), key=lambda b: b.x)
+
+
+def topology_sensors(topology, height_above_floor: float = HEIGHT_ABOVE_FLOOR
+                     ) -> list[BodySensor]:
+    """Three sensors per carbody, numbered from the rear (``car3.rear``, ``car3.mid``,
+    ``car3.front``; power cars count as carbodies): at its two ends (its markers' extent
+    along it) and at its centre, ``height_above_floor`` above its floor (``Body.floor_height``;
+    the carbody's centre of mass when it has none)."""
+    out = []
+    for k, b in enumerate(carbodies(topology)):
+        xs = [m.x for m in b.markers] or [0.0]
+        floor = b.height if b.floor_height is None else b.floor_height
+        z = floor + float(height_above_floor) - b.height
+        for label, x in (("rear", min(xs)), ("mid", 0.0), ("front", max(xs))):
+            out.append(BodySensor(f"car{k + 1}.{label}", b.name, x, 0.0, z))
+    return out
+
+
+def resolve_body_sensors(topology, sensors=None) -> list[BodySensor]:
+    """The sensors of an analysis on a topology model: ``None`` the defaults
+    (:func:`topology_sensors`), else a list of :class:`BodySensor`, dicts with its fields
+    (:data:`BODY_SENSOR_FIELDS`) or default sensor names; bodies must exist."""
+    defaults = topology_sensors(topology)
+    if sensors is None:
+        return defaults
+    if isinstance(sensors, (str, BodySensor, dict)) or not hasattr(sensors, "__iter__"):
+        raise InputError("sensors", f"got {sensors!r}; expected a list of sensors")
+    by_name = {s.name: s for s in defaults}
+    names = {b.name for b in topology.bodies}
+    out, seen = [], set()
+    for i, s in enumerate(sensors):
+        where = f"sensors[{i}]"
+        if isinstance(s, str):
+            if s not in by_name:
+                raise InputError(where, f"unknown sensor {s!r}; the default sensors are "
+                                 f"{', '.join(list(by_name)[:6])}, … (car{{k}}.rear|mid|front)")
+            s = by_name[s]
+        elif isinstance(s, dict):
+            unknown = set(s) - set(BODY_SENSOR_FIELDS)
+            if unknown:
+                raise InputError(where, f"unknown keys {sorted(unknown)}; a sensor on a body "
+                                 f"has {', '.join(BODY_SENSOR_FIELDS)}")
+            try:
+                s = BodySensor(**s)
+            except TypeError as exc:
+                raise InputError(where, f"{exc}; a sensor needs name and body") from None
+        elif not isinstance(s, BodySensor):
+            raise InputError(where, f"got {type(s).__name__}; expected a BodySensor, a dict "
+                             "or a sensor name")
+        if s.body not in names:
+            raise InputError(f"{where}.body", f"no body {s.body!r}; the carbodies are "
+                             f"{', '.join(b.name for b in carbodies(topology))}")
+        for f in ("x", "y", "z"):
+            v = getattr(s, f)
+            if isinstance(v, bool) or not isinstance(v, (int, float, np.floating)) or \
+                    not math.isfinite(v):
+                raise InputError(f"{where}.{f}", f"got {v!r}; expected a finite number [m]")
+        if s.name in seen:
+            raise InputError(f"{where}.name", f"{s.name!r} is used twice")
+        seen.add(s.name)
         out.append(s)
     return out

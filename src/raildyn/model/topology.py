@@ -114,6 +114,9 @@ class Body:
     local_names, categories : tuple of str, optional
         Names of the body's local coordinates and their motion categories (for mode labels);
         default ``("lateral", "vertical", "roll", "pitch", "yaw")`` and ``"<name> <motion>"``.
+    floor_height : float, optional
+        Carbodies: the floor's height in the reference of ``height`` [m] (where the default
+        comfort sensors sit, :func:`raildyn.model.sensors.topology_sensors`).
     """
 
     name: str
@@ -129,6 +132,7 @@ class Body:
     wheel_radius: float = 0.0
     local_names: tuple[str, ...] = ()
     categories: tuple[str, ...] = ()
+    floor_height: float | None = None
 
     def marker(self, name: str) -> Marker:
         for m in self.markers:

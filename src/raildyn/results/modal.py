@@ -8,6 +8,8 @@ from typing import Any
 
 import numpy as np
 
+from ..model.linear_model import UNSTABLE_SIGMA
+
 __all__ = ["ModalResult", "StabilityResult", "Layout", "OSCILLATORY_HZ"]
 
 #: A mode is oscillatory when its damped frequency |ω|/2π is above this [Hz].
@@ -150,7 +152,7 @@ class ModalResult:
             lines.append(f"{n:>3} {s.real:12.4f} {self.frequencies[i]:8.3f} "
                          f"{self.damping_ratios[i]:9.4f} {self.condition[i]:9.2e}  "
                          f"{self.labels[i]}")
-        unstable = [i for i in idx if self.eigenvalues[i].real > 0]
+        unstable = [i for i in idx if self.eigenvalues[i].real > UNSTABLE_SIGMA]
         if unstable:
             lines.append("unstable modes at this speed: "
                          + ", ".join(f"#{list(idx).index(i) + 1} {self.labels[i]}"

@@ -72,6 +72,9 @@ CARBODY = Table({
                     minimum=1.0, maximum=60.0),
     "cg_height": Field("float", "m", "centre of mass above the rail plane",
                        minimum=0.2, maximum=4.0),
+    "floor_height": Field("float", "m", "floor above the rail plane (the default comfort "
+                          "sensors sit 1 m above it); 1.2 m when not given",
+                          minimum=0.2, maximum=3.0, default=1.2),
 }, doc="a carbody type")
 
 WHEELSET = Table({
@@ -247,6 +250,7 @@ class CarbodyType:
     yaw_inertia: float
     length: float
     cg_height: float
+    floor_height: float = 1.2
 
 
 @dataclass(frozen=True)

@@ -45,7 +45,8 @@ def bogie_car_part(veh, *, car_name: str, first_bogie: int, first_station: int,
     cb = veh.carbody
     mid = veh.x0 + 0.5 * veh.length
     car = BodyDraft(car_name, "car", cb.mass, (cb.roll_inertia, cb.pitch_inertia,
-                                                  cb.yaw_inertia), mid, cb.cg_height)
+                                                  cb.yaw_inertia), mid, cb.cg_height,
+                    floor_height=cb.floor_height)
     part = Part()
     lay = bogie_car_layout(veh)
     bogie_parts = []

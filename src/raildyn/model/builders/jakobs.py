@@ -48,7 +48,8 @@ def jakobs_part(veh, *, first_car: int, first_bogie: int, first_articulation: in
     for k, cb in enumerate(veh.carbodies):
         car = BodyDraft(f"car {first_car + k}", "car", cb.mass,
                         (cb.roll_inertia, cb.pitch_inertia, cb.yaw_inertia),
-                        0.5 * (xa[k] + xa[k + 1]), cb.cg_height)
+                        0.5 * (xa[k] + xa[k + 1]), cb.cg_height,
+                        floor_height=cb.floor_height)
         car.marker("rear", xa[k], 0.0, veh.articulation_height)
         car.marker("front", xa[k + 1], 0.0, veh.articulation_height)
         cars.append(car)
@@ -57,7 +58,8 @@ def jakobs_part(veh, *, first_car: int, first_bogie: int, first_articulation: in
             terms = point_terms_draft(cars[j - 1], "front", axis) + tuple(
                 (key, -v) for key, v in point_terms_draft(cars[j], "rear", axis))
             part.constraints.append(Constraint(
-                f"articulation {first_articulation + j} {axis}", terms))
+                f"articulation {first_articulation + j} {axis}", terms, kind="joint",
+                joint=(cars[j - 1].name, "front", cars[j].name, "rear")))
         part.connections.append(Connection(
             f"inter-car {first_articulation + j}", "rotational_spring_damper", cars[j].name,
             "rear", cars[j - 1].name, "front", params=dict(veh.intercar),

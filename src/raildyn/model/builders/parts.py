@@ -52,6 +52,7 @@ class BodyDraft:
     spin_inertia: float = 0.0
     wheel_radius: float = 0.0
     markers: dict = field(default_factory=dict)
+    floor_height: float | None = None
 
     def marker(self, label: str, x: float, y: float, z: float) -> str:
         """A marker at the consist-frame point (x, y, z) [m]; returns its name."""
@@ -62,7 +63,8 @@ class BodyDraft:
         return Body(self.name, self.kind, self.mass, self.inertia, dofs=self.dofs,
                     markers=tuple(self.markers.values()), station=self.station, x=self.x,
                     height=self.height, spin_inertia=self.spin_inertia,
-                    wheel_radius=self.wheel_radius, categories=CATEGORIES.get(self.kind, ()))
+                    wheel_radius=self.wheel_radius, categories=CATEGORIES.get(self.kind, ()),
+                    floor_height=self.floor_height)
 
 
 @dataclass

@@ -21,6 +21,7 @@ import numpy as np
 from ...contact.linear import joly_geometry
 from ...spec.train import Train
 from ..linear_model import Model
+from ..sensors import floor_height
 from ..topology import (Body, Connection, Constraint, Coordinate, Marker, Topology,
                         point_terms, spherical_joint)
 from ..track_inputs import track_rows
@@ -63,7 +64,7 @@ def talgo_topology(train: Train, rear_neighbour: str | None = None,
         cars.append(Body(f"car {k + 1}", "car", car.mass,
                          (car.roll_inertia, car.pitch_inertia, car.yaw_inertia),
                          markers=tuple(markers), x=sum(a.length for a in train.cars[:k]) + half,
-                         height=h))
+                         height=h, floor_height=floor_height(car)))
     x_station = np.concatenate([[0.0], np.cumsum([car.length for car in train.cars])])
     for j, gear in enumerate(train.running_gears):
         rodales.append(Body(

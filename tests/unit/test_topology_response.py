@@ -1,0 +1,66 @@
+"""The linear response of a consist: sensors placed on the topology's bodies.
+
+Cross-check: the free Talgo set written as a one-vehicle consist goes through the topology
+outputs (:class:`raildyn.model.sensors.BodySensor`, rows from the bodies' kinematics), the
+set's own description through the articulated-set outputs (sensors above the articulation
+line); the two writings give the same output rows."""
+
+import copy
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import raildyn
+from raildyn.errors import InputError
+from raildyn.linear.statespace import state_space
+from raildyn.model.sensors import topology_sensors
+from raildyn.spec.schema import read_toml
+from raildyn.spec.vehicles import parse
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+
+
+def _as_consist():
+    raw = copy.deepcopy(read_toml(EXAMPLES / "talgo_like_13.toml"))
+    raw["consist"] = ["talgo"]
+    raw["vehicle_types"] = {"talgo": {"kind": "articulated_set"}}
+    return parse(raw)
+
+
+def test_body_sensors_equal_the_articulated_set_sensors():
+    ours = state_space(_as_consist(), 30.0)
+    ref = state_space(raildyn.load(EXAMPLES / "talgo_like_13.toml"), 30.0)
+    common = [n for n in ours.output_names if n in ref.output_names]
+    assert len(common) == len(ours.output_names) == 3 * 13 * 2 + 14
+    for name in common:
+        i, k = ours.output_names.index(name), ref.output_names.index(name)
+        scale = max(np.abs(ref.C[k]).max(), np.abs(ref.D[k]).max())
+        np.testing.assert_allclose(ours.C[i], ref.C[k], atol=1e-12 * scale, err_msg=name)
+        np.testing.assert_allclose(ours.D[i], ref.D[k], atol=1e-12 * scale, err_msg=name)
+
+
+def test_default_sensors_of_a_bogie_car_sit_above_its_floor_at_its_ends():
+    model = raildyn.assemble(raildyn.load(EXAMPLES / "cooperrider_car.toml"))
+    car = next(b for b in model.reduction.topology.bodies if b.kind == "car")
+    sensors = {s.name: s for s in topology_sensors(model.reduction.topology)}
+    assert set(sensors) == {"car1.rear", "car1.mid", "car1.front"}
+    assert sensors["car1.mid"].z == pytest.approx(car.floor_height + 1.0 - car.height)
+    assert sensors["car1.front"].x == pytest.approx(max(m.x for m in car.markers))
+    assert sensors["car1.rear"].x == pytest.approx(min(m.x for m in car.markers))
+
+
+def test_comfort_of_a_bogie_car_is_worst_at_its_ends():
+    """On a symmetric car the ends see the carbody's pitch and yaw on top of its bounce and
+    sway: their N_MV exceeds mid-car's."""
+    r = raildyn.response(raildyn.load(EXAMPLES / "cooperrider_car.toml"), 30.0,
+                         track_psd="B176-high")
+    nmv = r.mean_comfort()
+    assert np.isfinite(list(nmv.values())).all()
+    assert nmv["car1.front"] > nmv["car1.mid"] and nmv["car1.rear"] > nmv["car1.mid"]
+
+
+def test_unknown_body_of_a_sensor_is_named():
+    with pytest.raises(InputError, match=r"sensors\[0\]\.body"):
+        state_space(raildyn.load(EXAMPLES / "cooperrider_car.toml"), 30.0,
+                    sensors=[{"name": "s", "body": "car 9"}])
