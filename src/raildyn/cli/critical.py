@@ -7,7 +7,7 @@ import sys
 
 from ..errors import InputError
 from ..linear.stability import parse_speed_range
-from ..spec.train import load
+from ..spec.vehicles import load
 from ._common import add_overrides, emit, parse_overrides
 
 

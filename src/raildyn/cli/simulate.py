@@ -6,7 +6,7 @@ import sys
 
 from ..errors import InputError
 from ..simulation import simulate
-from ..spec.train import load
+from ..spec.vehicles import load
 from ..track.spec import load_track
 from ._common import add_overrides, output_dir, parse_overrides, print_json
 

@@ -16,8 +16,10 @@ speed up, and both speeds coincide. Two methods:
   oscillation dies out (its envelope falls below a threshold).
 
 Systems: the wheelset rig (:class:`raildyn.simulation.rig.RigSystem`, speed varying in time in
-the ramp) or a train on a straight track (:class:`raildyn.simulation.NonlinearSystem`,
-:func:`raildyn.simulation.integrate.integrate`). The train kernel runs at a constant speed, so
+the ramp) or a train on a straight track (:class:`raildyn.simulation.NonlinearSystem`, or for
+a consist — bogie cars, Jakobs sets, power cars — the topology kernel's
+:class:`raildyn.simulation.topology_system.TopologySystem`, disturbed by moving every body
+laterally; :func:`raildyn.simulation.integrate.integrate`). The train kernel runs at a constant speed, so
 the train's ramp is a **sequence of fixed-speed segments**, each restarted from the last state
 of the previous one (the speed falls in steps of ``speed_step``; on straight track without
 irregularities the restart is exact apart from the step in V).
@@ -57,13 +59,28 @@ class NonlinearCase:
 
 
 def _as_description(system):
-    from ..spec.train import load
+    from ..spec.vehicles import Consist, load
     if isinstance(system, (str, Path)):
         system = load(system)
-    if not isinstance(system, (Rig, Train)):
-        raise InputError("system", f"got {type(system).__name__}; expected a rig or train "
-                         "description (raildyn.load) or the path to its TOML file")
+    if not isinstance(system, (Rig, Train, Consist)):
+        raise InputError("system", f"got {type(system).__name__}; expected a rig, train or "
+                         "consist description (raildyn.load) or the path to its TOML file")
     return system
+
+
+_MODELS: dict = {}
+
+
+def _topology_model(desc):
+    """The consist's linear model, assembled once per process (the ramp builds one system per
+    speed step)."""
+    key = id(desc)
+    hit = _MODELS.get(key)
+    if hit is None or hit[0] is not desc:
+        from ..simulation.topology_run import topology_model
+        _MODELS.clear()
+        hit = _MODELS[key] = (desc, topology_model(desc))
+    return hit[1]
 
 
 def straight_track(length: float, gauge: float = 1.435, rail: str = "UIC60",
@@ -130,6 +147,10 @@ def _rig_system(case):
 
 def _train_system(case, speed, track):
     from ..simulation import NonlinearSystem
+    if not isinstance(case.description, Train):      # a consist: the topology kernel
+        from ..simulation.topology_system import TopologySystem
+        return TopologySystem(_topology_model(case.description), track, speed,
+                              contact=case.contact, creep_law=case.creep_law)
     return NonlinearSystem(case.description, track, speed, contact=case.contact,
                            creep_law=case.creep_law)
 
@@ -137,6 +158,9 @@ def _train_system(case, speed, track):
 def _train_initial(system, amplitude):
     from ..simulation import static_equilibrium
     x0 = static_equilibrium(system, 0.0)
+    if not hasattr(system, "coords"):      # a consist: every body moved by ``amplitude``
+        from ..simulation.topology_run import lateral_shift
+        return lateral_shift(system, x0, amplitude)
     q, v, s = system.unpack(x0)
     q = q.copy()
     c = system.coords
@@ -335,7 +359,7 @@ def bifurcation_diagram(system, speeds, amplitudes=(0.5e-3, 6e-3), t_end=10.0, *
         raise InputError("window", f"got {window!r}; expected 0 < 2·window <= t_end")
     if isinstance(desc, Rig) and track is not None:
         raise InputError("track", "a rig runs on its rollers; give no track")
-    if isinstance(desc, Train) and track is not None:
+    if not isinstance(desc, Rig) and track is not None:
         track = _train_track(desc, track, float(v[-1]), t_end)
     case = NonlinearCase(desc, track, contact, creep_law, t_end, window, float(output_rate))
     tasks = [(case, float(s), a) for s in v for a in (a_small, a_large)]

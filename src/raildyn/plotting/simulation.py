@@ -8,7 +8,7 @@ import numpy as np
 
 __all__ = ["plot_simulation", "save_simulation_figures", "KINDS"]
 
-KINDS = ("overview", "safety", "carbody", "sensors")
+KINDS = ("overview", "safety", "wheel_forces", "carbody", "sensors")
 
 
 def _figure(nrows):
@@ -23,7 +23,8 @@ def plot_simulation(sim, kind: str = "overview"):
     ``kind``: ``overview`` (rodal lateral displacement, angle of attack, a_nc), ``safety``
     (Y/Q with the Nadal limit, ΔQ/Q, ΣY with the Prud'homme limit), ``carbody`` (car roll,
     lateral acceleration in car axes and the perceived acceleration), ``sensors`` (the
-    mid-car sensors' lateral and vertical accelerations, :mod:`raildyn.simulation.sensors`).
+    mid-car sensors' lateral and vertical accelerations, :mod:`raildyn.simulation.sensors`),
+    ``wheel_forces`` (every wheel's vertical Q and lateral Y).
     """
     from ..errors import InputError
     ds = sim.dataset
@@ -31,7 +32,7 @@ def plot_simulation(sim, kind: str = "overview"):
     if kind == "overview":
         fig, ax = _figure(3)
         ax[0].plot(d, 1e3 * ds["rodal_lateral_displacement"].values, lw=0.8)
-        ax[0].set_ylabel("rodal u [mm]")
+        ax[0].set_ylabel("running gear u [mm]")
         ax[1].plot(d, 1e3 * ds["angle_of_attack"].values, lw=0.8)
         ax[1].set_ylabel("angle of attack [mrad]")
         ax[2].plot(d, ds["uncompensated_acceleration"].values[:, -1], lw=0.8)
@@ -52,6 +53,11 @@ def plot_simulation(sim, kind: str = "overview"):
         ax[2].axhline(-lim, color="k", ls="--", lw=0.8)
         ax[2].set_ylabel("ΣY [kN]")
         ax[2].legend(loc="upper right")
+    elif kind == "wheel_forces":
+        fig, ax = _figure(2)
+        for i, (var, label) in enumerate((("vertical_force", "Q"), ("lateral_force", "Y"))):
+            ax[i].plot(d, 1e-3 * ds[var].values.reshape(d.size, -1), lw=0.6)
+            ax[i].set_ylabel(f"{label}, every wheel [kN]")
     elif kind == "carbody":
         fig, ax = _figure(3)
         ax[0].plot(d, 1e3 * ds["car_roll"].values, lw=0.8)

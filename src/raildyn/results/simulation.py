@@ -136,10 +136,16 @@ class Simulation:
             if loc == "car":
                 k = int(idx[1])
                 item["car"] = k + 1
-                behind = 0.5 * (off[k] + off[k + 1]) if off.size > k + 1 else 0.0
+                if "car_offset" in ds:          # a consist's carbody centre (topology runs)
+                    behind = float(ds["car_offset"].values[k])
+                    item["body"] = str(ds["car_body"].values[k])
+                else:
+                    behind = 0.5 * (off[k] + off[k + 1]) if off.size > k + 1 else 0.0
             else:
                 j = int(idx[1])
                 item["rodal"] = j + 1
+                if "running_gear_body" in ds.coords:    # a consist's wheelset or rodal
+                    item["body"] = str(ds["running_gear_body"].values[j])
                 if loc == "wheel":
                     item["wheel"] = ("left", "right")[idx[2]]
                 behind = off[j] if off.size > j else 0.0
@@ -171,6 +177,8 @@ class Simulation:
                  f"{'quantity':<28}{'max':>12}  {'limit':>10}  where / when"]
         for k, v in s["where"].items():
             where = ", ".join(f"{kk} {v[kk]}" for kk in ("car", "rodal", "wheel") if kk in v)
+            if "body" in v:
+                where += f" ({v['body']})"
             lim = f"{v['limit']:10.4g}" if "limit" in v else " " * 10
             lines.append(f"{k:<28}{v['value']:12.4g}  {lim}  {where} at "
                          f"{v['distance_m']:.1f} m, {v['time_s']:.2f} s")

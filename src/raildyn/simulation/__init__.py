@@ -42,9 +42,13 @@ test_simulation_irregularities.py checks the 5-car case)."""
 
 
 def _as_train(train):
-    from ..spec.train import Train, load
+    from ..spec.train import Train
+    from ..spec.vehicles import load
+    from .topology_run import is_topology
     if isinstance(train, (str, Path)):
         train = load(train)
+    if is_topology(train):          # consists and topology models: the topology kernel
+        return train
     if not isinstance(train, Train):
         raise InputError("train", f"got {type(train).__name__}; expected a train description "
                          "(raildyn.spec.train.Train or a path to its TOML file; a rig cannot "
@@ -115,7 +119,11 @@ def simulate(train, track, speed=None, alat=None, t_end=None, *, method="cvode",
 
     Parameters
     ----------
-    train : Train or path
+    train : Train, Consist, topology Model or path
+        A Talgo set runs on its own kernel (:mod:`raildyn.simulation.nonlinear`); a consist
+        (bogie cars, Jakobs sets, power cars) or a model built from a topology on the
+        topology kernel (:mod:`raildyn.simulation.topology_run`, outputs of
+        :mod:`raildyn.simulation.topology_output`; no irregularities yet).
     track : Track or path
     speed : float, optional
         V [m/s]; or
@@ -176,6 +184,13 @@ def simulate(train, track, speed=None, alat=None, t_end=None, *, method="cvode",
     if rate > 5000:
         raise InputError("output_rate", f"got {output_rate!r} Hz; expected at most 5000 Hz")
     _positive("rtol", rtol)
+    from .topology_run import is_topology, simulate_topology
+    if is_topology(train):
+        return simulate_topology(train, track, speed=speed, alat=alat, t_end=t_end,
+                                 method=method, output_rate=rate, events=events,
+                                 creep_law=creep_law, contact=contact, progress=progress,
+                                 rtol=rtol, atol=atol, initial_state=initial_state,
+                                 irregularities=irregularities, sensors=sensors)
     from .limits import check_curve_negotiation
     check_curve_negotiation(train, track)                            # before any model is built
     v = resolve_speed(track, speed, alat, train.options.gravity)   # checks the track rules

@@ -37,8 +37,8 @@ from typing import Any, Mapping
 
 from ..errors import InputError
 from .schema import Field, ListOf, MapOf, Table, apply_overrides, read_toml, validate
-from .train import (CONTACT, MAX_CARS, MODEL, TRAIN_SCHEMA, LinearContact, ModelOptions, Rig,
-                    Train)
+from .train import (CONTACT, MAX_CARS, MODEL, NONLINEAR, TRAIN_SCHEMA, LinearContact,
+                    ModelOptions, NonlinearData, Rig, Train)
 from .train import parse as parse_talgo
 
 __all__ = ["CONSIST_SCHEMA", "Consist", "BogieCar", "JakobsSet", "ArticulatedSet",
@@ -405,6 +405,8 @@ class Consist:
     elements: tuple[dict, ...] = ()
     source: str | None = None
     raw: Mapping[str, Any] = field(default_factory=dict, repr=False, compare=False)
+    nonlinear: NonlinearData = field(default_factory=NonlinearData)
+    """``[nonlinear]``: the articulated set's, else the file's (schema defaults)."""
 
     # what the analyses written for one articulated set read (linear.statespace.gear_positions,
     # linear.modal.label_modes, results.modal.Layout): running gears and the spans between them
@@ -506,9 +508,12 @@ def _parse_consist(raw: Mapping[str, Any], source: str | None) -> Consist:
     if n_sets > 1:
         raise InputError("consist", "lists the articulated set more than once; a file "
                          "describes one articulated set (its top-level composition)")
-    if n_sets == 0 and "nonlinear" in talgo_part:
-        raise InputError("nonlinear", "the nonlinear simulation data are read for an "
-                         "articulated set only; this consist has none (remove [nonlinear])")
+    nonlinear = None
+    if n_sets == 0:
+        # [nonlinear] (profiles, materials, friction of the simulation) applies to any consist
+        nl_raw = (validate(talgo_part.pop("nonlinear"), NONLINEAR, "nonlinear")
+                  if "nonlinear" in talgo_part else None)
+        nonlinear = NonlinearData(**nl_raw) if nl_raw else NonlinearData()
     if n_sets == 0 and talgo_part:
         raise InputError(sorted(talgo_part)[0], "describes an articulated set, but no "
                          "vehicle of kind 'articulated_set' is in the consist")
@@ -644,7 +649,8 @@ def _parse_consist(raw: Mapping[str, Any], source: str | None) -> Consist:
     return Consist(name=d["name"], vehicles=tuple(vehicles), couplers=tuple(couplers),
                    elements=elements,
                    contact=c, options=opts, station_x=tuple(xs), station_wheels=tuple(wheels),
-                   source=source, raw=raw)
+                   source=source, raw=raw,
+                   nonlinear=train.nonlinear if train is not None else nonlinear)
 
 
 #: Most independent coordinates of a consist: those of the largest articulated set

@@ -1,0 +1,109 @@
+"""Nonlinear simulation of a topology model (consists: bogie cars, Jakobs sets, power cars) on
+a track circuit — the topology path of :func:`raildyn.simulation.simulate`.
+
+The run is that of a Talgo set (:mod:`raildyn.simulation`): the consist stands on the initial
+straight (its rear, x = 0, at ``rear_position``), starts from its static equilibrium there
+(solved), is integrated by :func:`raildyn.simulation.integrate.integrate` on the generic
+kernel (:class:`raildyn.simulation.topology_system.TopologySystem`, which declares its own
+stop events) and its outputs are recorded by :func:`raildyn.simulation.topology_output.
+topology_dataset`. Track irregularities are not on the topology kernel yet: it refuses them
+with its own message.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import InputError
+
+__all__ = ["topology_model", "lateral_shift", "simulate_topology", "is_topology"]
+
+
+def is_topology(description) -> bool:
+    """Whether ``description`` runs on the topology kernel: a consist, or a model built from a
+    topology (``model.reduction`` set)."""
+    from ..spec.vehicles import Consist
+    return isinstance(description, Consist) or getattr(description, "reduction", None) is not None
+
+
+def topology_model(description):
+    """The linear :class:`~raildyn.model.linear_model.Model` of a consist (assembled), or the
+    model itself when it already carries its reduction."""
+    if getattr(description, "reduction", None) is not None:
+        return description
+    from ..model.builders.consist import assemble_consist
+    return assemble_consist(description)
+
+
+def lateral_shift(system, x, amplitude: float) -> np.ndarray:
+    """``x`` with every body moved laterally by ``amplitude`` [m]: the coordinates δq that
+    give δy = amplitude on every body's y (least squares over the reduction's T; exact for a
+    rigid lateral translation, which every topology admits)."""
+    red = system.reduction
+    rows = [i for (b, d), i in red.index.items() if d == "y"]
+    T = np.asarray(red.T, float)[rows]
+    dq = np.linalg.lstsq(T, np.full(len(rows), float(amplitude)), rcond=None)[0]
+    q, v, s = system.unpack(np.asarray(x, float))
+    return system.pack(q + dq, v, s)
+
+
+def simulate_topology(description, track, *, speed, alat, t_end, method, output_rate, events,
+                      creep_law, contact, progress, rtol, atol, initial_state, irregularities,
+                      sensors, rear_position=0.0):
+    """The topology path of :func:`raildyn.simulation.simulate` (same parameters, already
+    checked there: ``track`` a Track, ``method``/``contact`` valid, ``output_rate`` a rate).
+
+    Returns
+    -------
+    Simulation
+    """
+    from ..results.simulation import Simulation
+    from ..track.spec import check_train_fits
+    from . import _check_output_size, _positive, resolve_speed
+    from .equilibrium import static_equilibrium
+    from .integrate import Events, integrate
+    from .topology_output import topology_dataset
+    from .topology_system import TopologySystem
+    model = topology_model(description)
+    desc = model.description
+    g = float(getattr(getattr(desc, "options", None), "gravity", 9.81))
+    v = resolve_speed(track, speed, alat, g)
+    ev = Events.from_any(events)
+    if isinstance(irregularities, str):
+        if irregularities != "track":
+            raise InputError("irregularities", f"got {irregularities!r}; expected 'track', "
+                             "an Irregularities object or None")
+        irregularities = track.irregularities
+    # the topology kernel refuses irregularities itself (its message is passed through)
+    system = TopologySystem(model, track, v, contact=contact, creep_law=creep_law,
+                            rear_position=rear_position, irregularities=irregularities)
+    check_train_fits(track, system.s0)
+    from ..model.sensors import resolve_body_sensors
+    sensors = resolve_body_sensors(model.reduction.topology, sensors)
+    lead = float(np.max(system.s0))
+    t_max = (track.length - lead) / v
+    if t_end is None:
+        t_end = t_max
+    t_end = _positive("t_end", t_end)
+    if t_end > t_max * (1 + 1e-9):
+        raise InputError("t_end", f"got {t_end:g} s; at {v:.4g} m/s the leading running gear "
+                         f"leaves the {track.length:g} m circuit after {t_max:.4g} s")
+    _check_output_size(system, t_end, output_rate)
+    if initial_state is None:
+        x0 = static_equilibrium(system, 0.0)
+        pert = track.perturbation
+        if pert is not None and pert.kind == "initial_displacement":
+            x0 = lateral_shift(system, x0, pert.amplitude)
+    else:
+        x0 = np.asarray(initial_state, float)
+        if x0.shape != (system.n_states,):
+            raise InputError("initial_state", f"has shape {x0.shape}; expected "
+                             f"({system.n_states},)")
+    run = integrate(system, x0, t_end, method=method, output_rate=output_rate, events=ev,
+                    rtol=rtol, atol=atol, progress=progress)
+    ds = topology_dataset(system, run, sensors)
+    ds.attrs["method"] = method
+    ds.attrs["integrator_backend"] = run["backend"]
+    ds.attrs["integrator_stats"] = ", ".join(f"{k}={val}" for k, val in
+                                             run["solver_stats"].items())
+    return Simulation(ds, run["status"], run["message"], run["wall_s"])

@@ -1,0 +1,201 @@
+"""``raildyn.simulate`` on consists (the topology kernel): the Cooperrider car of
+examples/cooperrider_car.toml (one carbody, two bogies, four solid wheelsets) on straight track
+and through the R = 1500 m curve of examples/curve_R1500.toml."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import raildyn
+from raildyn.errors import InputError
+from raildyn.spec.vehicles import load
+from raildyn.track.spec import load_track, parse_track
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+G = 9.81
+
+
+def straight(length=400.0):
+    return parse_track({"name": "straight", "gauge": 1.435, "contact_distance": 1.5,
+                        "friction": 0.3, "rails": {"profile": "UIC60", "inclination": "1/40"},
+                        "segments": [{"type": "straight", "length": length}]})
+
+
+@pytest.fixture(scope="module")
+def car():
+    return load(EXAMPLES / "cooperrider_car.toml")
+
+
+def mass_of(consist):
+    from raildyn.model.builders.consist import assemble_consist
+    return sum(b.mass for b in assemble_consist(consist).reduction.topology.bodies)
+
+
+# raildyn's default materials (G = 8e10 Pa with Kalker's 0.7 factor) instead of the file's
+# DYTSI values (G = 1.4384e11 Pa, no factor): with those the car hunts in the arc at 57 m/s
+# (the wheelsets swing by up to 12 mm; its nonlinear critical speed on raildyn's S1002/UIC60
+# table is far lower, docs/findings.md), and the quasi-static balance below does not hold
+DEFAULT_MATERIALS = {"nonlinear.shear_modulus": 8.0e10, "nonlinear.kalker_correction": 0.7,
+                     "nonlinear.poisson_ratio": 0.28}
+
+
+@pytest.fixture(scope="module")
+def curve_run():
+    # leading wheelset from 18.6 m to 506 m: the whole car in the arc (320 … 720 m) for the
+    # last 2.6 s
+    car = load(EXAMPLES / "cooperrider_car.toml", DEFAULT_MATERIALS)
+    return raildyn.simulate(car, EXAMPLES / "curve_R1500.toml", alat=1.2, t_end=8.5,
+                            output_rate=50.0)
+
+
+def test_static_wheel_loads_sum_to_the_weight(car):
+    """At the run's start (its static equilibrium on straight track, zero velocities) the
+    wheels' vertical forces sum to the weight Σ m g (1e-9 relative) and stay there on
+    straight track (1e-6 over 0.5 s)."""
+    sim = raildyn.simulate(car, straight(), speed=30.0, t_end=0.5, output_rate=50.0)
+    assert sim.status == "completed", sim.message
+    Q = sim.dataset["vertical_force"].sum(("rodal", "wheel")).values
+    W = mass_of(car) * G
+    assert Q[0] == pytest.approx(W, rel=1e-9)
+    assert np.max(np.abs(Q / W - 1.0)) < 1e-6
+    # the four wheelsets share the load of a symmetric car: each Q0 = W/8 within 1 %
+    q0 = sim.dataset["vertical_force"].isel(time=0).values
+    assert np.allclose(q0, W / 8, rtol=0.01)
+
+
+def test_quasi_static_curving_balances_the_uncompensated_acceleration(car, curve_run):
+    # ``car``: the masses only
+    """In the arc (a_nc = V²/R cos αx − g sin αx = 1.2 m/s² by construction of ``alat``), over
+    the last second, quasi-static: the running gears' ΣY (force on the track, + left) sum on
+    average to −M a_nc within 3 % (the flanging leading wheelsets' smoothed table, as in
+    tests/validation/test_topology_kernel_vs_talgo.py) and within 10 % at every output point
+    (the entry transient still decays: the wheelsets swing by ±6 % of the force), the
+    wheels' Q to the load in the canted frame M (g cos αx + V²/R sin αx) within 0.05 % on
+    average (0.2 % at every point: the bodies' small vertical accelerations); the
+    mid sensor reads on average the quasi-static a_nc + g φ within 2 % (φ the roll of the
+    carbody on its secondary)."""
+    sim = curve_run
+    assert sim.status == "completed", sim.message
+    tail = sim.dataset.isel(time=slice(-50, None))
+    V = sim.speed
+    cant = np.arcsin(0.150 / 1.5)
+    anc = V ** 2 / 1500.0 * np.cos(cant) - G * np.sin(cant)
+    assert anc == pytest.approx(1.2, rel=1e-6)
+    np.testing.assert_allclose(tail["uncompensated_acceleration"].values, anc, rtol=1e-6)
+    M = mass_of(car)
+    sum_y = tail["sum_lateral_force"].sum("rodal").values
+    assert sum_y.mean() == pytest.approx(-M * anc, rel=0.03)
+    np.testing.assert_allclose(sum_y, -M * anc, rtol=0.10)
+    Q = tail["vertical_force"].sum(("rodal", "wheel")).values
+    Qc = M * (G * np.cos(cant) + V ** 2 / 1500.0 * np.sin(cant))
+    assert Q.mean() == pytest.approx(Qc, rel=5e-4)
+    np.testing.assert_allclose(Q, Qc, rtol=2e-3)
+    phi = tail["car_roll"].values[:, 0]
+    assert np.all(phi > 0.0)                  # the carbody rolls outwards (to the right)
+    lat = tail["sensor_acceleration"].sel(sensor="car1.mid", axis="lateral").values
+    assert lat.mean() == pytest.approx(anc + G * phi.mean(), rel=0.02)
+    np.testing.assert_allclose(tail["car_lateral_acceleration"].values[:, 0], lat)
+    # every wheelset runs to the outer (right) rail, the leading one of each bogie furthest
+    u = tail["rodal_lateral_displacement"].mean("time").values
+    assert np.all(u < 0) and u[1] < u[0] and u[3] < u[2]
+
+
+def test_every_variable_has_units_and_the_summary_names_the_bodies(curve_run, tmp_path):
+    ds = curve_run.dataset
+    for name, v in ds.data_vars.items():
+        assert "units" in v.attrs, name
+    assert ds["body_motion"].dims == ("time", "body", "dof")
+    assert set(ds["body_kind"].values) == {"car", "bogie", "wheelset"}
+    s = curve_run.summary()
+    assert s["where"]["sum_y_N"]["body"].startswith("wheelset")
+    # the largest ΣY is where the table says, below its Prud'homme limit 10 kN + P/3
+    j = s["where"]["sum_y_N"]["rodal"] - 1
+    assert s["max"]["sum_y_N"] == pytest.approx(
+        np.max(np.abs(ds["sum_lateral_force"].values[:, j])))
+    P = ds["vertical_force"].isel(time=0).values[j].sum()
+    assert s["where"]["sum_y_N"]["limit"] == pytest.approx(10e3 + P / 3, rel=1e-9)
+    files = curve_run.save_figures(tmp_path)
+    assert sorted(p.stem for p in files) == sorted(
+        f"simulation_{k}" for k in ("overview", "safety", "wheel_forces", "carbody", "sensors"))
+    back = raildyn.results.simulation.Simulation.from_netcdf(curve_run.to_netcdf(
+        tmp_path / "run.nc"))
+    assert back.summary()["max"] == curve_run.summary()["max"]
+
+
+def test_irregular_track_is_refused_by_the_topology_kernel(car):
+    with pytest.raises(InputError) as exc:
+        raildyn.simulate(car, EXAMPLES / "straight_irregular_b176_high.toml", speed=30.0,
+                         t_end=0.5)
+    assert exc.value.path == "irregularities"
+    assert "topology kernel" in exc.value.message
+
+
+def test_stop_event_of_the_consist(car):
+    """A lateral disturbance of 8 mm beyond the table's flange contact at 60 m/s on straight
+    track: the divergence limit (set to 1 mm) stops the run at once, naming the running gear."""
+    track = parse_track({"name": "straight", "gauge": 1.435, "friction": 0.3,
+                         "rails": {"profile": "UIC60", "inclination": "1/40"},
+                         "perturbation": {"kind": "initial_displacement", "amplitude": 0.003},
+                         "segments": [{"type": "straight", "length": 400.0}]})
+    sim = raildyn.simulate(car, track, speed=60.0, t_end=1.0, output_rate=50.0,
+                           events={"divergence_limit": 1e-3})
+    assert sim.status == "divergence"
+    assert "rodal" in sim.message and "1.0 mm" in sim.message
+    assert sim.simulated_s < 0.05
+    u0 = sim.dataset["rodal_lateral_displacement"].isel(time=0).values
+    np.testing.assert_allclose(u0, 0.003, atol=1e-4)
+
+
+def test_power_head_set_mid_train_curves_as_the_free_set():
+    """The 13-car set between its power cars (examples/talgo_like_13_power_heads.toml, the
+    topology kernel) and the free set alone (examples/talgo_like_13.toml, the Talgo kernel)
+    through the R 1500 m curve at a_nc = 1.2 m/s² (examples/curve_R1500.toml with its initial
+    straight lengthened from 200 to 250 m to hold the 211 m consist). Mid-train (rodales 4, 7
+    and 10 of the set), over the same track positions 450 … 600 m in the arc: the rodal's
+    position relative to the rails (both against the outer flange, u ≈ −6.0 mm) within
+    0.02 mm on average and 0.2 mm at every point, its yaw within 0.1 mrad, the outer wheel's
+    Y within 2 % on average: the ends' conditions do not reach mid-train, and the two kernels
+    agree to their first-order differences on curves (module docstring of
+    raildyn.simulation.topology_kernel)."""
+    import tomllib
+    raw = tomllib.loads((EXAMPLES / "curve_R1500.toml").read_text())
+    raw["segments"][0]["length"] = 250.0
+    track = parse_track(raw)
+    ph = raildyn.simulate(EXAMPLES / "talgo_like_13_power_heads.toml", track, alat=1.2,
+                          t_end=10.0, output_rate=50.0)
+    fr = raildyn.simulate(EXAMPLES / "talgo_like_13.toml", track, alat=1.2, t_end=10.0,
+                          output_rate=50.0, sensors=[])
+    assert ph.status == fr.status == "completed"
+    a, b = ph.dataset, fr.dataset
+    names = list(a["running_gear_body"].values)
+    grid = np.linspace(450.0, 600.0, 76)
+    for k in (4, 7, 10):
+        ja = names.index(f"rodal {k}")
+        sa = a["distance"].values - a["coupling_offset"].values[ja]
+        sb = b["distance"].values - b["coupling_offset"].values[k - 1]
+        assert sa[-1] > grid[-1] and sb[-1] > grid[-1]
+
+        def on_grid(s, da):
+            return np.interp(grid, s, da)
+        ua = on_grid(sa, a["rodal_lateral_displacement"].values[:, ja])
+        ub = on_grid(sb, b["rodal_lateral_displacement_to_rail"].values[:, k - 1])
+        assert np.all(ua < -5.5e-3)
+        assert abs(ua.mean() - ub.mean()) < 2e-5
+        assert np.max(np.abs(ua - ub)) < 2e-4
+        ya = on_grid(sa, a["rodal_yaw"].values[:, ja])
+        yb = on_grid(sb, b["rodal_yaw"].values[:, k - 1])
+        assert np.max(np.abs(ya - yb)) < 1e-4
+        Ya = on_grid(sa, a["lateral_force"].values[:, ja, 1])
+        Yb = on_grid(sb, b["lateral_force"].values[:, k - 1, 1])
+        assert Ya.mean() == pytest.approx(Yb.mean(), rel=0.02)
+
+
+def test_a_consist_of_bogie_cars_reads_its_nonlinear_table(car):
+    """[nonlinear] of a consist without an articulated set: DYTSI's G and μ in the
+    Cooperrider file, checked against the schema's ranges like a Talgo set's."""
+    assert car.nonlinear.shear_modulus == 1.4384e11
+    assert car.nonlinear.friction == 0.15 and car.nonlinear.kalker_correction == 1.0
+    with pytest.raises(InputError) as exc:
+        load(EXAMPLES / "cooperrider_car.toml", {"nonlinear.friction": 2.0})
+    assert exc.value.path == "nonlinear.friction"
