@@ -4,7 +4,7 @@ linear model's outputs to a standard track-irregularity spectrum (no time simula
 from __future__ import annotations
 
 from ..linear.response import response
-from ..spec.train import load
+from ..spec.vehicles import load
 from ..track.spectra import SPECTRUM_NAMES
 from ..errors import InputError
 from ._common import add_overrides, emit, parse_overrides

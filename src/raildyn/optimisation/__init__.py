@@ -29,7 +29,7 @@ LOCUS_POINTS = 60
 
 
 def _resolve(train, problem):
-    from ..spec.train import load
+    from ..spec.vehicles import load
     if isinstance(problem, Problem):
         if train is None:
             raise InputError("train", "give the train the problem applies to")

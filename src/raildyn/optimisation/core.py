@@ -24,7 +24,7 @@ __all__ = ["Evaluator", "Evaluation", "LocalRun", "run_local", "optimise_problem
 def train_builders(train, problem: Problem) -> list[Callable[[Mapping[str, float]], Model]]:
     """One model builder per robust case: the train's raw data with the problem's fixed
     overrides, the case's overrides and the design values, parsed and assembled."""
-    from ..spec.train import parse
+    from ..spec.vehicles import parse
     raw, src = train.raw, getattr(train, "source", None)
 
     def make(case_overrides):

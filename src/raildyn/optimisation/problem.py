@@ -125,7 +125,7 @@ def load_problem(path, train=None):
     The train is ``train`` if given, else the file named by the problem's ``train`` key
     (relative to the problem file).
     """
-    from ..spec.train import load
+    from ..spec.vehicles import load
     raw = read_toml(path)
     if train is None:
         name = raw.get("train")
@@ -177,7 +177,7 @@ def _robust_case(c: Any, path: str, base: Mapping[str, Any], fixed: Mapping[str,
 
 def parse_problem(raw: Mapping[str, Any], train, source: str | None = None) -> Problem:
     """Check a problem (the TOML data as a dict) against ``train`` (a Train or Rig)."""
-    from ..spec.train import parse
+    from ..spec.vehicles import parse
     unknown = sorted(set(raw) - set(PROBLEM_KEYS))
     if unknown:
         raise InputError(unknown[0], "unknown key; allowed keys are: " + ", ".join(PROBLEM_KEYS))

@@ -32,7 +32,7 @@ def run_cases(task: tuple) -> list[tuple[tuple[int, ...], str, dict, float]]:
     """Run a chunk of cases. ``task = (train_path, track_path, analysis, options, cases)`` with
     ``cases`` a list of (index, overrides). Returns (index, status, values, seconds) per case;
     status is ``"ok"`` or the failure reason (the exception's type and message)."""
-    from ..spec.train import load
+    from ..spec.vehicles import load
     from .analyses import get_analysis
     train_path, track_path, analysis_name, options, cases = task
     analysis = get_analysis(analysis_name)

@@ -220,7 +220,7 @@ def parse_study(data: Mapping[str, Any], base_dir: str | Path = ".",
         raise InputError("parameters", f"{study.n_cases} cases; at most {MAX_CASES}")
     # Every swept path must be accepted by the train's own validation (a typo is an error
     # now, not a thousand failing cases later).
-    from ..spec.train import parse
+    from ..spec.vehicles import parse
     parse(train_raw, {q.path: q.values[0] for q in params}, source=str(train))
     return study
 

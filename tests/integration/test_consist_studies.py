@@ -1,0 +1,53 @@
+"""Studies and optimisation read consist files (bogie cars, Jakobs sets, power cars) like
+articulated-set files: a swept path is validated by the consist's own schema."""
+
+import shutil
+from pathlib import Path
+
+import pytest
+
+from raildyn.errors import InputError
+from raildyn.studies import study
+from raildyn.studies.spec import load_study
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+
+STUDY = """
+[study]
+name = "Cooperrider secondary yaw damping"
+train = "cooperrider_car.toml"
+analysis = "critical_speed"
+design = "full_factorial"
+[analysis]
+speeds = "60:160:5"
+tolerance = 0.5
+[[parameters]]
+path = "{path}"
+start = 0.25
+stop = 1.0
+num = 2
+spacing = "linear"
+relative = true
+"""
+
+
+def _write(tmp_path, path):
+    shutil.copy(EXAMPLES / "cooperrider_car.toml", tmp_path)
+    f = tmp_path / "study.toml"
+    f.write_text(STUDY.format(path=path))
+    return f
+
+
+def test_study_on_a_bogie_car_sweeps_its_yaw_dampers(tmp_path):
+    """Less secondary yaw damping (a quarter of DYTSI's D6) lowers the hunting speed."""
+    res = study(_write(tmp_path, "secondary_types.cooperrider.cx"), workers=1,
+                out=tmp_path / "out")
+    ds = res.to_dataset()
+    v = ds["critical_speed"].values.ravel()
+    assert v.size == 2 and v[0] < v[1]
+    assert v[1] == pytest.approx(108.4, abs=0.6)     # the nominal car (docs/findings.md)
+
+
+def test_a_swept_path_the_consist_does_not_have_is_refused(tmp_path):
+    with pytest.raises(InputError, match="secondary_types.cooperrider.cq"):
+        load_study(_write(tmp_path, "secondary_types.cooperrider.cq"))
