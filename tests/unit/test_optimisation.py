@@ -9,6 +9,7 @@ import scipy.optimize
 
 import raildyn
 from raildyn.errors import InputError
+from raildyn.linear.body_labels import label_matches
 from raildyn.model.assembly import Model
 from raildyn.optimisation import optimise, parse_problem
 from raildyn.optimisation.core import Evaluator, train_builders
@@ -177,7 +178,7 @@ def test_frequency_band_met_with_the_least_change(five_car):
     modes = raildyn.modes(raildyn.load(EXAMPLES / "talgo_like_5.toml",
                                        {**RESTRAINED, **r.variables}), 30.0)
     f = [fi for lab, fi in zip(modes.labels, modes.frequencies)
-         if "car lateral" in lab and fi > 1e-3]
+         if label_matches("car lateral", lab) and fi > 1e-3]
     assert min(f) == pytest.approx(0.25, rel=1e-6)
     assert r.nominal_constraints['frequency of "car lateral"']["value"] < 0.22
 

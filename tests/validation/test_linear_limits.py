@@ -8,6 +8,7 @@ import scipy.linalg
 
 import raildyn
 from raildyn.contact.linear import joly_equivalent_conicity
+from raildyn.linear.body_labels import generic_label
 from raildyn.linear.modal import state_matrix
 from raildyn.model.assembly import assemble
 from raildyn.spec.schema import read_toml
@@ -82,7 +83,9 @@ def test_bounce_of_a_uniform_long_train():
     i = int(np.argmax(np.where(m.eigenvalues.imag > 0, uniform, 0)))
     kz = train.suspensions[0].vertical_stiffness
     expected = np.sqrt(2 * kz * n / sum(c.mass for c in train.cars)) / (2 * np.pi)
-    assert m.labels[i] == "bounce"
+    # the label names the body kind and the cars that carry the motion, e.g. "car bounce
+    # (cars 9–22)": the half-sine shape's middle holds most of the energy
+    assert generic_label(m.labels[i]) == "car bounce"
     assert m.frequencies[i] == pytest.approx(expected, rel=0.03)
     assert abs(m.eigenvalues[i].real) < 1e-6 * abs(m.eigenvalues[i])   # undamped
 

@@ -16,6 +16,7 @@ import scipy.linalg
 from ..errors import InputError
 from ..model.assembly import Model, assemble, check_speed
 from ..results.modal import OSCILLATORY_HZ, ModalResult
+from .body_labels import body_energy_fractions, topology_labels
 
 __all__ = ["modes", "state_matrix", "as_model", "mass_inverse_products", "dense_eigen_cost",
            "check_dense_size", "DENSE_EIGEN_MAX_STATES", "SPARSE_MODES"]
@@ -127,13 +128,22 @@ def kinetic_energy_fractions(model: Model, shapes: np.ndarray) -> tuple[list[str
 
 
 def label_modes(model: Model, eigenvalues: np.ndarray, shapes: np.ndarray,
-                fractions=None) -> list[str]:
+                fractions=None, body_fractions=None, speed: float | None = None) -> list[str]:
     """A label per mode from its dominant motion (kinetic-energy share).
 
-    ``"car yaw"``, ``"car roll+car lateral"`` (second category ≥ 30 %), ``"bounce"`` / ``"pitch"``
-    for carbody vertical modes, ``"hunting"`` for an oscillatory mode of a solid wheelset that
-    combines lateral and yaw; ``" (aperiodic)"`` marks a non-oscillatory mode.
+    A train built from a topology (``model.reduction`` set) names the body and its motion:
+    ``"car 4 lateral"``, ``"bogie 2 yaw"``, ``"wheelset 2 hunting"``, ``"car lateral (cars
+    3–9)"`` (:mod:`raildyn.linear.body_labels`; ``body_fractions`` from
+    :func:`~raildyn.linear.body_labels.body_energy_fractions`; ``speed`` [m/s] sharpens its
+    hunting test). The rig (one wheelset) and the lateral model keep: ``"car yaw"``, ``"car roll+car
+    lateral"`` (second category ≥ 30 %), ``"bounce"`` / ``"pitch"`` for carbody vertical
+    modes, ``"hunting"`` for an oscillatory mode of a solid wheelset that combines lateral and
+    yaw; ``" (aperiodic)"`` marks a non-oscillatory mode.
     """
+    if model.reduction is not None and not model.is_rig:
+        keys, bfrac = body_fractions or body_energy_fractions(model, shapes)
+        return topology_labels(model, eigenvalues, shapes, keys, bfrac, OSCILLATORY_HZ,
+                               SECOND_LABEL_FRACTION, speed)
     cats, frac = fractions or kinetic_energy_fractions(model, shapes)
     solid = (model.description.wheels == "solid" if model.is_rig
              else model.description.running_gears[0].wheels == "solid")
@@ -214,7 +224,9 @@ def modes(system, speed: float, *, method: str = "auto",
     n = model.ndof
     shapes = _normalise(vec[:n])
     cats, frac = kinetic_energy_fractions(model, shapes)
-    labels = label_modes(model, lam, shapes, (cats, frac))
+    bodies = (body_energy_fractions(model, shapes)
+              if model.reduction is not None and not model.is_rig else None)
+    labels = label_modes(model, lam, shapes, (cats, frac), bodies, v)
     if model.n_internal:
         # modes living in the dampers' strokes (massless series elements): a state share test
         internal = np.linalg.norm(vec[2 * n:], axis=0) / np.linalg.norm(vec, axis=0)
@@ -222,7 +234,7 @@ def modes(system, speed: float, *, method: str = "auto",
                   for lab, share in zip(labels, internal)]
     return ModalResult.from_model(model, speed=v, eigenvalues=lam, shapes=shapes,
                                   labels=labels, condition=cond, energy_categories=cats,
-                                  energy_fractions=frac)
+                                  energy_fractions=frac, body_fractions=bodies)
 
 
 def _sparse_modes(model: Model, v: float, k: int) -> ModalResult:
@@ -258,10 +270,12 @@ def _sparse_modes(model: Model, v: float, k: int) -> ModalResult:
     lam, vec = lam[order], vec[:, order]
     shapes = _normalise(vec[:n])
     cats, frac = kinetic_energy_fractions(model, shapes)
-    labels = label_modes(model, lam, shapes, (cats, frac))
+    bodies = (body_energy_fractions(model, shapes)
+              if model.reduction is not None and not model.is_rig else None)
+    labels = label_modes(model, lam, shapes, (cats, frac), bodies, v)
     res = ModalResult.from_model(model, speed=v, eigenvalues=lam, shapes=shapes, labels=labels,
                                  condition=np.full(lam.size, np.nan), energy_categories=cats,
-                                 energy_fractions=frac)
+                                 energy_fractions=frac, body_fractions=bodies)
     note = (f"sparse eigen-analysis: the {lam.size} eigenvalues nearest s = 0 of {total} states "
             f"(dense limit {DENSE_EIGEN_MAX_STATES} states); condition numbers not computed")
     return dataclasses.replace(res, notes=res.notes + (note,))

@@ -269,7 +269,9 @@ class CriticalSpeed:
 
 
 class Frequency:
-    """Frequency band of the modes whose label contains ``mode`` (e.g. ``"car lateral"``) at
+    """Frequency band of the modes whose label contains ``mode`` (e.g. ``"car lateral"``, which
+    also matches the body-named ``"car 4 lateral"``, :func:`raildyn.linear.body_labels.
+    label_matches`) at
     one speed: KS-min of their frequencies ≥ minimum and/or KS-max ≤ maximum [Hz]. The
     labels (raildyn.linear.modal.label_modes) are re-evaluated at each design: a mode whose
     label changes enters or leaves the set — a step, not smooth."""
@@ -302,13 +304,16 @@ class Frequency:
                 else f"f <= {self.maximum:g} Hz")
 
     def constraint(self, ctx: Context):
+        from ..linear.body_labels import label_matches
         from ..linear.modal import label_modes
         g, jac, labels, vals = [], [], [], []
         for c, pt in enumerate(ctx.points):
             eg = pt.eigen(self.speed)
             osc = np.flatnonzero(eg.lam.imag / (2 * np.pi) > OSCILLATORY_HZ)
-            names = label_modes(pt.model, eg.lam[osc], eg.right[:pt.model.ndof, osc])
-            idx = np.array([i for i, lab in zip(osc, names) if self.mode in lab.lower()], int)
+            names = label_modes(pt.model, eg.lam[osc], eg.right[:pt.model.ndof, osc],
+                                speed=self.speed)
+            idx = np.array([i for i, lab in zip(osc, names) if label_matches(self.mode, lab)],
+                           int)
             if idx.size == 0:
                 raise InputError(f"{self.path}.mode", f"no oscillatory mode labelled like "
                                  f"{self.mode!r} at {self.speed:g} m/s")

@@ -24,7 +24,7 @@ class Layout:
     ``guidance`` (N, ndof) maps q to rodal yaw; ``car_cg_height`` [m].
     """
 
-    kind: str                    # "train" or "rig"
+    kind: str                    # "train", "rig", "lateral" or "bodies" (other topologies)
     x: np.ndarray
     guidance: np.ndarray
     car_cg_height: np.ndarray
@@ -38,6 +38,12 @@ class Layout:
             return cls("rig", np.zeros(1), np.array([[0.0, 1.0]]), np.zeros(0),
                        model.description.contact.e0)
         t = model.description
+        if not hasattr(t, "cars"):       # another vehicle kind: its bodies (ModalResult.bodies)
+            red = model.reduction
+            x = np.array(sorted({b.x for b in red.topology.bodies})) if red is not None \
+                else np.zeros(1)
+            return cls("bodies", x, np.zeros((0, model.ndof)), np.zeros(0),
+                       getattr(red, "semi_gauge", 0.0))
         lengths = np.array([c.length for c in t.cars])
         x = np.concatenate([[0.0], np.cumsum(lengths)])
         if model.ndof == t.n_rodales:     # lateral model (§5.7): y_j only, rodales fixed
@@ -87,6 +93,10 @@ class ModalResult:
         Mode shapes in the independent coordinates (largest component 1).
     motions : dict of str → ndarray
         Physical motions per body group and mode (``car_yaw``, ``rodal_u``…).
+    body_energy_keys, body_energy_fractions : tuple of (body, motion), ndarray
+        Models built from a topology: each body's motion's share of each mode's kinetic
+        energy, (n_keys, n_modes), columns summing to 1 (the basis of the labels,
+        :mod:`raildyn.linear.body_labels`).
     """
 
     name: str
@@ -103,12 +113,15 @@ class ModalResult:
     notes: tuple[str, ...] = ()
     cartesian_count: int | None = None
     source: str | None = None
+    body_energy_keys: tuple[tuple[str, str], ...] = ()
+    body_energy_fractions: np.ndarray | None = None
 
     @classmethod
     def from_model(cls, model, *, speed, eigenvalues, shapes, labels, condition,
-                   energy_categories, energy_fractions) -> "ModalResult":
+                   energy_categories, energy_fractions, body_fractions=None) -> "ModalResult":
         cart = None
-        if not model.is_rig and model.ndof == 4 * model.description.n_rodales - 1:
+        n_rodales = getattr(model.description, "n_rodales", None)
+        if not model.is_rig and n_rodales and model.ndof == 4 * n_rodales - 1:
             from ..model.coordinates import TrainCoordinates
             cart = TrainCoordinates(model.description.n_rodales).cartesian_count()
         return cls(name=model.description.name, speed=speed, eigenvalues=eigenvalues,
@@ -116,7 +129,9 @@ class ModalResult:
                    coordinate_names=model.coordinate_names, motions=_motions(model, shapes),
                    energy_categories=energy_categories, energy_fractions=energy_fractions,
                    layout=Layout.from_model(model), notes=model.notes, cartesian_count=cart,
-                   source=model.description.source)
+                   source=model.description.source,
+                   body_energy_keys=tuple(body_fractions[0]) if body_fractions else (),
+                   body_energy_fractions=body_fractions[1] if body_fractions else None)
 
     @property
     def ndof(self) -> int:
@@ -191,7 +206,13 @@ class ModalResult:
             unit = _MOTION_UNITS.get(local, "")
             data[f"{key}_real"] = ((dim, "mode"), arr.real, {"units": unit})
             data[f"{key}_imag"] = ((dim, "mode"), arr.imag, {"units": unit})
-        ds = xr.Dataset(data, coords={"mode": mode,
+        coords = {}
+        if self.body_energy_fractions is not None:
+            data["body_energy_fraction"] = (("body_motion", "mode"), self.body_energy_fractions,
+                                            {"units": "1", "long_name": "share of the mode's "
+                                             "kinetic energy in a body's motion"})
+            coords["body_motion"] = [f"{b}: {m}" for b, m in self.body_energy_keys]
+        ds = xr.Dataset(data, coords={**coords, "mode": mode,
                                       "coordinate": list(self.coordinate_names),
                                       "motion_category": self.energy_categories})
         ds.attrs.update(title=f"raildyn modes: {self.name}", source=_absolute(self.source),

@@ -1,0 +1,273 @@
+"""Mode labels that name the body and its motion, for models built from a topology
+(``docs/architecture.md``, "Topology"; ``docs/design.md`` §7.2).
+
+Each mode's kinetic energy ``T = ½ Σ_b Σ_d m_bd |v_bd|²`` (v the body degree-of-freedom
+velocities of the mode, b = T q; m_bd the body's mass or principal inertia) is split by body
+and by motion (``lateral``, ``bounce``, ``roll``, ``pitch``, ``yaw``: the motion categories
+of the body elements, :class:`raildyn.model.topology.Body`). The label names the dominant
+motion of one body kind, the bodies that carry it, and a second motion when it holds at least
+``SECOND_LABEL_FRACTION`` of the energy::
+
+    car 4 lateral                 one body holds most of that motion's energy
+    bogie 2 yaw
+    car 4 lateral+roll            a second motion of the same bodies
+    car 4 lateral+bogie 1 yaw     a second motion of other bodies
+    car yaw+lateral (cars 9–13)   two motions of bodies of one kind
+    car lateral (cars 3–9)        spread over bodies 3 to 9 (or most of them)
+    car pitch (cars 1, 2, 13)     a few bodies apart
+    car yaw (4 cars in 2–13)      spread thinly over a range
+    wheelset 2 hunting            an oscillatory mode of the running gear's lateral plane in
+                                  which a solid wheelset rolls kinematically (ẏ ≈ V ψ)
+
+The bodies named are the fewest that hold ``PARTICIPATION_FRACTION`` of the motion's energy
+(and those with as large a share as they).
+``" (aperiodic)"`` marks a non-oscillatory mode, as for every model.
+"""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+
+__all__ = ["body_energy_fractions", "topology_labels", "describe", "label_matches",
+           "generic_label", "PARTICIPATION_FRACTION", "HUNTING_ENERGY", "KINEMATIC_PHASE",
+           "KINEMATIC_CREEPAGE", "HUNTING_MAX_DAMPING", "SPAN_FILL", "RUNNING_GEAR_KINDS"]
+
+#: The bodies a label names hold at least this share of the energy of their motion.
+PARTICIPATION_FRACTION = 0.75
+#: A hunting mode has at least this share of its kinetic energy in the running gear's lateral
+#: and yaw motions (wheelsets, rodals, bogie frames).
+HUNTING_ENERGY = 0.5
+#: ... and its most active solid wheelset's yaw is within this phase [rad] of the kinematic
+#: motion ψ = (s/V) y (30°) when the speed is not known…
+KINEMATIC_PHASE = np.pi / 6
+#: … or its lateral creepage (s y − V ψ) is at most this share of the larger term.
+KINEMATIC_CREEPAGE = 0.5
+#: A hunting mode oscillates: damping ratio below this [-] (at 0.5 an oscillation decays by
+#: e^(−2πζ/√(1−ζ²)) ≈ 1/38 per cycle; more damped modes are labelled by their energy).
+HUNTING_MAX_DAMPING = 0.5
+#: Bodies with gaps between them are named by their range when they fill at least this share
+#: of it (the gaps are the nodes of a standing wave along the train).
+SPAN_FILL = 0.5
+#: Body kinds that are running gear (their lateral + yaw motion can be a hunting mode).
+RUNNING_GEAR_KINDS = ("wheelset", "rodal", "bogie")
+
+_NUMBERED = re.compile(r"^(.*\S)\s+(\d+)$")
+
+
+def body_energy_fractions(model, shapes: np.ndarray) -> tuple[list[tuple[str, str]],
+                                                              np.ndarray]:
+    """Share of each body's motion in the kinetic energy of each mode.
+
+    Parameters
+    ----------
+    model : Model
+        A linear model (``model.reduction`` not needed: the body elements carry the motions).
+    shapes : ndarray of complex (ndof, n_modes)
+        Mode shapes q (or their velocities: the shares are the same).
+
+    Returns
+    -------
+    keys : list of (body name, motion)
+        Motion is the body element's category without its kind (``"lateral"``, ``"yaw"``…);
+        a body's local coordinates of one category add up (a rodal's roll follows its lateral
+        displacement through the contact: both are ``"lateral"``).
+    fractions : ndarray (len(keys), n_modes)
+        ½ m |v|² of each key over the mode's total [-]; each column sums to 1.
+    """
+    keys: list[tuple[str, str]] = []
+    where: dict[tuple[str, str], int] = {}
+    rows = []
+    for e in model.bodies():
+        v = e.J[:, e.columns] @ shapes[e.columns]
+        diag = np.diag(e.mass)
+        for li, cat in enumerate(e.categories):
+            key = (e.name, _motion(cat))
+            if key not in where:
+                where[key] = len(keys)
+                keys.append(key)
+                rows.append(np.zeros(shapes.shape[1]))
+            rows[where[key]] = rows[where[key]] + diag[li] * np.abs(v[li]) ** 2
+    energy = np.array(rows).reshape(len(keys), shapes.shape[1])
+    total = energy.sum(axis=0)
+    total[total == 0] = 1.0
+    return keys, energy / total
+
+
+def _motion(category: str) -> str:
+    """``"car lateral"`` → ``"lateral"``; ``"power car yaw"`` → ``"yaw"``."""
+    return category.rsplit(" ", 1)[-1]
+
+
+def _plural(noun: str) -> str:
+    if noun.endswith("al"):              # rodal → rodales (the thesis's word)
+        return noun + "es"
+    if noun.endswith("y") and not noun.endswith(("ay", "ey", "oy")):
+        return noun[:-1] + "ies"
+    return noun + "s"
+
+
+def describe(bodies: list[str], motion: str, kind: str) -> str:
+    """Words for ``motion`` of ``bodies`` (names of one kind, largest share first)."""
+    if len(bodies) == 1:
+        return f"{bodies[0]} {motion}"
+    parts = [_NUMBERED.match(b) for b in bodies]
+    if all(parts) and len({p.group(1) for p in parts}) == 1:
+        noun = parts[0].group(1)
+        nums = sorted(int(p.group(2)) for p in parts)
+        span = nums[-1] - nums[0] + 1
+        if span == len(nums) or (len(nums) > 3 and len(nums) >= SPAN_FILL * span):
+            return f"{noun} {motion} ({_plural(noun)} {nums[0]}–{nums[-1]})"
+        if len(nums) <= 3:
+            return f"{noun} {motion} ({_plural(noun)} {', '.join(map(str, nums))})"
+        return f"{noun} {motion} ({len(nums)} {_plural(noun)} in {nums[0]}–{nums[-1]})"
+    if len(bodies) == 2:
+        return f"{bodies[0]} and {bodies[1]} {motion}"
+    return f"{kind} {motion} ({len(bodies)} bodies)"
+
+
+def _participants(shares: dict[str, float]) -> list[str]:
+    """The fewest bodies (largest share first) holding PARTICIPATION_FRACTION of the sum, and
+    every body whose share is within 10 % of the smallest of them (a mode spread evenly over
+    bodies names them all, not an arbitrary subset)."""
+    order = sorted(shares, key=lambda b: -shares[b])
+    total = sum(shares.values()) or 1.0
+    out, acc = [], 0.0
+    for b in order:
+        out.append(b)
+        acc += shares[b]
+        if acc >= PARTICIPATION_FRACTION * total - 1e-12:
+            break
+    floor = 0.9 * shares[out[-1]]
+    return out + [b for b in order[len(out):] if shares[b] >= floor and shares[b] > 0.0]
+
+
+def _solid_wheelsets(model) -> set[str]:
+    """Running-gear bodies on a solid axle (lateral, yaw and a station): the description's
+    running gears say which (``wheels = "solid"``), else every body of kind ``"wheelset"``."""
+    bodies = [b for b in model.reduction.topology.bodies
+              if b.station is not None and {"y", "yaw"} <= set(b.dofs)]
+    gears = getattr(model.description, "running_gears", None)
+    if gears:
+        return {b.name for b in bodies if b.station < len(gears)
+                and getattr(gears[b.station], "wheels", "solid") == "solid"}
+    return {b.name for b in bodies if b.kind == "wheelset"}
+
+
+def topology_labels(model, eigenvalues: np.ndarray, shapes: np.ndarray,
+                    keys: list[tuple[str, str]], fractions: np.ndarray, oscillatory_hz: float,
+                    second_fraction: float, speed: float | None = None) -> list[str]:
+    """Labels naming body and motion (module docstring) from :func:`body_energy_fractions`.
+
+    Parameters
+    ----------
+    model : Model
+        Built from a topology (``model.reduction`` set).
+    eigenvalues : ndarray of complex (n_modes,)
+    shapes : ndarray of complex (ndof, n_modes)
+    keys, fractions
+        From :func:`body_energy_fractions`.
+    oscillatory_hz : float
+        A mode is oscillatory above this damped frequency [Hz].
+    second_fraction : float
+        A second motion enters the label when it holds at least this share [-].
+    speed : float, optional
+        V [m/s] of the analysis: the hunting test then compares the whole kinematic relation
+        ψ = (s/V) y, not its phase only.
+    """
+    topo = model.reduction.topology
+    kind_of = {b.name: b.kind for b in topo.bodies}
+    solid = _solid_wheelsets(model)
+    groups: dict[tuple[str, str], list[int]] = {}
+    for r, (body, motion) in enumerate(keys):
+        groups.setdefault((kind_of[body], motion), []).append(r)
+    gkeys = list(groups)
+    labels = []
+    for i, s in enumerate(eigenvalues):
+        col = fractions[:, i]
+        totals = np.array([col[groups[g]].sum() for g in gkeys])
+        order = np.argsort(-totals, kind="stable")
+        oscillatory = abs(s.imag) / (2 * np.pi) > oscillatory_hz
+        zeta = -s.real / abs(s) if abs(s) > 0 else 1.0
+        who = (_hunting(model, keys, col, shapes[:, i], s, kind_of, solid, speed)
+               if oscillatory and zeta < HUNTING_MAX_DAMPING else None)
+        if who is not None:
+            label = describe(who, "hunting", kind_of[who[0]])
+        else:
+            label = _words(keys, col, groups, gkeys[order[0]])
+            if len(order) > 1 and totals[order[1]] >= second_fraction:
+                label = _join(label, _words(keys, col, groups, gkeys[order[1]]),
+                              keys, col, groups, gkeys[order[0]], gkeys[order[1]])
+        if not oscillatory:
+            label += " (aperiodic)"
+        labels.append(label)
+    return labels
+
+
+def _group_bodies(keys, col, rows) -> list[str]:
+    return _participants({keys[r][0]: col[r] for r in rows})
+
+
+def _words(keys, col, groups, g) -> str:
+    return describe(_group_bodies(keys, col, groups[g]), g[1], g[0])
+
+
+def _join(first: str, second: str, keys, col, groups, g1, g2) -> str:
+    """Two motions of one body kind: ``car 4 lateral+roll``, ``car yaw+lateral (cars
+    9–13)`` (the bodies of both); of two kinds: ``car 4 lateral+bogie 1 yaw``."""
+    if g1[0] == g2[0]:
+        bodies = _group_bodies(keys, col, groups[g1])
+        bodies += [b for b in _group_bodies(keys, col, groups[g2]) if b not in bodies]
+        return describe(bodies, f"{g1[1]}+{g2[1]}", g1[0])
+    return f"{first}+{second}"
+
+
+def _hunting(model, keys, col, shape, s, kind_of, solid, speed) -> list[str] | None:
+    """The solid wheelsets that hunt in this mode (largest lateral + yaw energy first), or
+    None.
+
+    A hunting mode lives in the running gear's lateral plane (its lateral and yaw hold at least
+    ``HUNTING_ENERGY`` of the kinetic energy) and its wheelsets roll kinematically: with no
+    lateral creepage, ẏ = V ψ (Klingel, thesis Annex A), so in a mode x e^(st) the yaw is
+    ψ = (s / V) y — its phase leads the lateral displacement's by arg(s). The wheelset with the
+    most lateral + yaw energy must meet that: |s y − V ψ| ≤ ``KINEMATIC_CREEPAGE`` ·
+    max(|s y|, |V ψ|) when the speed is known, the phase within ``KINEMATIC_PHASE``
+    otherwise."""
+    if not solid:
+        return None
+    gear = sum(col[r] for r, (b, m) in enumerate(keys)
+               if kind_of[b] in RUNNING_GEAR_KINDS and m in ("lateral", "yaw"))
+    if gear < HUNTING_ENERGY:
+        return None
+    per_body: dict[str, float] = {}
+    for r, (b, m) in enumerate(keys):
+        if b in solid and m in ("lateral", "yaw"):
+            per_body[b] = per_body.get(b, 0.0) + col[r]
+    if not per_body or max(per_body.values()) <= 0.0:
+        return None
+    bodies = _participants(per_body)
+    red = model.reduction
+    y = red.T[red.index[(bodies[0], "y")]] @ shape
+    psi = red.T[red.index[(bodies[0], "yaw")]] @ shape
+    if abs(y) == 0.0 or abs(psi) == 0.0:
+        return None
+    if speed is not None:
+        slip = abs(s * y - speed * psi) / max(abs(s * y), abs(speed * psi))
+        return bodies if slip <= KINEMATIC_CREEPAGE else None
+    lag = np.angle(psi / (s * y))           # 0 for the kinematic motion
+    return bodies if abs(lag) <= KINEMATIC_PHASE else None
+
+
+def generic_label(label: str) -> str:
+    """A label without body numbers and body lists: ``"car 4 lateral+bogie 3 yaw"`` →
+    ``"car lateral+bogie yaw"``, ``"car lateral (cars 3–9)"`` → ``"car lateral"`` (the form a
+    search by motion, e.g. an optimisation's ``mode = "car lateral"``, matches)."""
+    text = re.sub(r" \((?!aperiodic\))[^)]*\)", "", label)
+    return re.sub(r" \d+(?=[ +]|$)", "", text)
+
+
+def label_matches(text: str, label: str) -> bool:
+    """Whether ``text`` (any case) is part of ``label`` or of its :func:`generic_label`."""
+    t = text.lower()
+    return t in label.lower() or t in generic_label(label).lower()
