@@ -70,10 +70,16 @@ def _mode_shapes(result, n_modes: int) -> Figure:
     fig = Figure(figsize=(11, 1.9 * len(chosen) + 0.6))
     axes = fig.subplots(len(chosen), 2, squeeze=False)
     number = {int(k): n + 1 for n, k in enumerate(result.oscillatory())}   # as in the table
+    bodies = getattr(result, "bodies", None)
     for row, i in enumerate(chosen):
         title = (f"#{number[i]}: {result.labels[i]}  f = {result.frequencies[i]:.2f} Hz, "
                  f"ζ = {result.damping_ratios[i]:.3f}")
-        if lay.kind == "rig":
+        if bodies is not None:
+            scale = body_scale(bodies, i)
+            draw_bodies(axes[row, 0], bodies, i, "plan", scale)
+            draw_bodies(axes[row, 1], bodies, i, "side", scale)
+            title += f"; motion × {scale:.3g}"
+        elif lay.kind == "rig":
             _rig_plan(axes[row, 0], result, i)
             axes[row, 1].axis("off")
         elif lay.kind == "lateral":
@@ -85,12 +91,59 @@ def _mode_shapes(result, n_modes: int) -> Figure:
         axes[row, 0].set_title(title, fontsize=8, loc="left")
     axes[0, 0].set_title("plan view (from above)\n" + axes[0, 0].get_title(loc="left"),
                          fontsize=8, loc="left")
-    if lay.kind == "train":
+    if lay.kind == "train" or bodies is not None:
         axes[0, 1].set_title("side view", fontsize=8, loc="left")
+    scale_text = ("bodies displaced by the real part of the shape × the stated factor; "
+                  "grey: at rest" if bodies is not None
+                  else "real part of the shape, arbitrary scale")
     fig.suptitle(f"{result.name}: least-damped modes at V = {result.speed:.1f} m/s "
-                 "(real part of the shape, arbitrary scale)", fontsize=9)
+                 f"({scale_text})", fontsize=9)
     fig.tight_layout()
     return fig
+
+
+#: The largest displacement of any body's outline in a mode drawing, as a share of the widest
+#: body's width (the exaggeration that makes small motions visible).
+BODY_MOTION_SHARE = 0.5
+_KIND_COLOURS = ("C0", "C3", "C2", "C1", "C4", "C5")
+
+
+def body_scale(bodies, i: int) -> float:
+    """Factor on mode ``i``'s motion so that the largest displacement of any corner of any
+    body's box, in either view, is BODY_MOTION_SHARE × the widest body's width [-]."""
+    y, z, _, chi, psi = (bodies.shapes[:, k, i] for k in range(5))
+    hl, hw, hd = 0.5 * bodies.length, 0.5 * bodies.width, 0.5 * bodies.depth
+    peak = max(np.max(np.abs(y) + np.abs(psi) * hl), np.max(np.abs(psi) * hw),
+               np.max(np.abs(z) + np.abs(chi) * hl), np.max(np.abs(chi) * hd))
+    return BODY_MOTION_SHARE * float(bodies.width.max()) / peak if peak > 0 else 1.0
+
+
+def draw_bodies(ax, bodies, i: int, view: str, scale: float) -> None:
+    """Every body as its box in ``view`` ("plan": x–y, "side": x–z), displaced by ``scale`` ×
+    the real part of mode ``i`` (one patch per body) over its outline at rest (grey lines)."""
+    from matplotlib.patches import Polygon
+    from ..results.bodies import outline
+    kinds = list(dict.fromkeys(bodies.kinds))
+    size = bodies.width if view == "plan" else bodies.depth
+    for k, name in enumerate(bodies.names):
+        args = (view, bodies.x[k], bodies.height[k], bodies.length[k], size[k])
+        x0, y0 = outline(*args, np.zeros(5), 0.0)
+        ax.plot(np.append(x0, x0[0]), np.append(y0, y0[0]), color="0.75", lw=0.6)
+        xs, ys = outline(*args, bodies.shapes[k, :, i].real, scale)
+        colour = _KIND_COLOURS[kinds.index(bodies.kinds[k]) % len(_KIND_COLOURS)]
+        # larger bodies behind smaller ones (a carbody seen from above covers its bogies)
+        order = 2.0 + 1.0 / (1.0 + bodies.length[k] * size[k])
+        ax.add_patch(Polygon(np.column_stack([xs, ys]), closed=True, fc=colour, ec=colour,
+                             alpha=0.55, lw=1.0, label=name, gid=name, zorder=order))
+    for kind in kinds:
+        ax.plot([], [], color=_KIND_COLOURS[kinds.index(kind) % len(_KIND_COLOURS)], lw=4,
+                alpha=0.55, label=kind)
+    ax.autoscale_view()
+    ax.set_xlabel("x from the rear [m] (front →)", fontsize=7)
+    ax.set_ylabel("y, left [m]" if view == "plan" else "z, above the rail [m]", fontsize=7)
+    ax.tick_params(labelsize=6)
+    handles = [h for h in ax.get_lines() if h.get_label() in kinds]
+    ax.legend(handles=handles, fontsize=6, loc="upper left", framealpha=0.6)
 
 
 def _scale(values: np.ndarray, span: float) -> float:

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from ..model.linear_model import UNSTABLE_SIGMA
+from .bodies import BodyShapes
 
 __all__ = ["ModalResult", "StabilityResult", "Layout", "OSCILLATORY_HZ"]
 
@@ -97,6 +98,10 @@ class ModalResult:
         Models built from a topology: each body's motion's share of each mode's kinetic
         energy, (n_keys, n_modes), columns summing to 1 (the basis of the labels,
         :mod:`raildyn.linear.body_labels`).
+    bodies : BodyShapes or None
+        Trains built from a topology (not the rig, drawn as its axle): every body's position, drawn size and its five degrees
+        of freedom in each mode, b = T q (:mod:`raildyn.results.bodies`; the mode-shape
+        drawings read these).
     """
 
     name: str
@@ -115,6 +120,7 @@ class ModalResult:
     source: str | None = None
     body_energy_keys: tuple[tuple[str, str], ...] = ()
     body_energy_fractions: np.ndarray | None = None
+    bodies: "BodyShapes | None" = None
 
     @classmethod
     def from_model(cls, model, *, speed, eigenvalues, shapes, labels, condition,
@@ -131,7 +137,8 @@ class ModalResult:
                    layout=Layout.from_model(model), notes=model.notes, cartesian_count=cart,
                    source=model.description.source,
                    body_energy_keys=tuple(body_fractions[0]) if body_fractions else (),
-                   body_energy_fractions=body_fractions[1] if body_fractions else None)
+                   body_energy_fractions=body_fractions[1] if body_fractions else None,
+                   bodies=None if model.is_rig else BodyShapes.from_model(model, shapes))
 
     @property
     def ndof(self) -> int:
@@ -212,6 +219,10 @@ class ModalResult:
                                             {"units": "1", "long_name": "share of the mode's "
                                              "kinetic energy in a body's motion"})
             coords["body_motion"] = [f"{b}: {m}" for b, m in self.body_energy_keys]
+        if self.bodies is not None:
+            body_vars, body_coords = self.bodies.to_dataset_vars()
+            data.update(body_vars)
+            coords.update(body_coords)
         ds = xr.Dataset(data, coords={**coords, "mode": mode,
                                       "coordinate": list(self.coordinate_names),
                                       "motion_category": self.energy_categories})

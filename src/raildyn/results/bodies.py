@@ -1,0 +1,155 @@
+"""The bodies of a topology model and their motion in each mode: what a drawing of the mode
+shapes as bodies in plan and side view needs (``raildyn.plotting.modal``, the HTML report).
+
+Every body's five degrees of freedom in a mode are ``b = T q`` (``model.reduction``,
+:func:`raildyn.model.topology.eliminate`): lateral y and vertical z of its reference point [m],
+roll φ, pitch χ, yaw ψ [rad], complex (amplitude and phase), zero where the body does not have
+the degree of freedom. A body is drawn as a box centred on its reference point, as long, wide
+and deep as twice the largest |x|, |y|, |z| of its markers; where its markers do not span a
+direction the box takes a representative size (:data:`WHEEL_WIDTH_FACTOR`,
+:data:`CARBODY_WIDTH`, :data:`DEFAULT_SIZE`). A point p = (p_x, p_y, p_z) of the box moves by
+(``raildyn.model.topology``, small rotations)::
+
+    d_x = χ p_z − ψ p_y,   d_y = y + ψ p_x − φ p_z,   d_z = z + φ p_y − χ p_x
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["BodyShapes", "BODY_DOFS", "CARBODY_WIDTH", "DEFAULT_SIZE", "outline"]
+
+#: Degrees of freedom of a body, the order of :attr:`BodyShapes.shapes` (as the topology's).
+BODY_DOFS = ("y", "z", "roll", "pitch", "yaw")
+#: Drawn width of a body whose markers all lie on its centre line [m]: carbodies (a
+#: representative 2.9 m, the order of the UIC loading gauge's width)…
+CARBODY_WIDTH = 2.9
+#: … running gear: the distance of the contact points, 2 e0, times 1 (wheels at the rails).
+WHEEL_WIDTH_FACTOR = 1.0
+#: Drawn length, width or depth of a body whose markers do not span that direction [m].
+DEFAULT_SIZE = 1.0
+
+
+@dataclass(frozen=True)
+class BodyShapes:
+    """The bodies of a topology model and their complex motion in each mode.
+
+    Attributes
+    ----------
+    names, kinds : tuple of str
+        ``Body.name`` and ``Body.kind``.
+    x, height : ndarray (n_bodies,)
+        Reference point along the train from the rear and above the rail plane [m].
+    length, width, depth : ndarray (n_bodies,)
+        Sizes of the drawn box, centred on the reference point [m] (module docstring).
+    shapes : ndarray of complex (n_bodies, 5, n_modes)
+        y, z [m], roll, pitch, yaw [rad] of each body in each mode (b = T q, with the mode
+        shapes q normalised as in the result: largest coordinate 1).
+    """
+
+    names: tuple[str, ...]
+    kinds: tuple[str, ...]
+    x: np.ndarray
+    height: np.ndarray
+    length: np.ndarray
+    width: np.ndarray
+    depth: np.ndarray
+    shapes: np.ndarray
+
+    @classmethod
+    def from_model(cls, model, shapes: np.ndarray) -> "BodyShapes | None":
+        """Every body of ``model.reduction``'s topology (None for a model without one)."""
+        red = getattr(model, "reduction", None)
+        if red is None:
+            return None
+        bodies = red.topology.bodies
+        out = np.zeros((len(bodies), len(BODY_DOFS), shapes.shape[1]), complex)
+        sizes = []
+        for k, b in enumerate(bodies):
+            Tq, _ = red.rows(b.name)
+            out[k] = Tq @ shapes
+            sizes.append(_sizes(b, red.semi_gauge))
+        length, width, depth = (np.array(v) for v in zip(*sizes))
+        return cls(tuple(b.name for b in bodies), tuple(b.kind for b in bodies),
+                   np.array([b.x for b in bodies], float),
+                   np.array([b.height for b in bodies], float), length, width, depth, out)
+
+    def to_dataset_vars(self) -> tuple[dict, dict]:
+        """(data variables, coordinates) for the modal result's Dataset."""
+        m = ("body",)
+        data = {
+            "body_kind": (m, np.array(self.kinds, dtype=str)),
+            "body_x": (m, self.x, {"units": "m", "long_name": "reference point along the "
+                                   "train from the rear"}),
+            "body_height": (m, self.height, {"units": "m", "long_name": "reference point "
+                                             "above the rail plane"}),
+            "body_length": (m, self.length, {"units": "m"}),
+            "body_width": (m, self.width, {"units": "m"}),
+            "body_depth": (m, self.depth, {"units": "m"}),
+        }
+        attrs = {"units": "m (y, z), rad (roll, pitch, yaw)",
+                 "long_name": "body degrees of freedom in the mode, b = T q"}
+        data["body_shape_real"] = (("body", "body_dof", "mode"), self.shapes.real, attrs)
+        data["body_shape_imag"] = (("body", "body_dof", "mode"), self.shapes.imag, attrs)
+        return data, {"body": list(self.names), "body_dof": list(BODY_DOFS)}
+
+    @classmethod
+    def from_dataset(cls, ds) -> "BodyShapes | None":
+        """Read back what :meth:`to_dataset_vars` wrote (None when the Dataset has no
+        bodies)."""
+        if "body_shape_real" not in ds:
+            return None
+        return cls(tuple(str(n) for n in ds["body"].values),
+                   tuple(str(k) for k in ds["body_kind"].values), ds["body_x"].values,
+                   ds["body_height"].values, ds["body_length"].values, ds["body_width"].values,
+                   ds["body_depth"].values,
+                   ds["body_shape_real"].values + 1j * ds["body_shape_imag"].values)
+
+
+def _sizes(body, semi_gauge: float) -> tuple[float, float, float]:
+    """Length, width, depth of a body's drawn box [m] (module docstring)."""
+    pts = np.array([[m.x, m.y, m.z] for m in body.markers]).reshape(-1, 3)
+    half = np.abs(pts).max(axis=0) if pts.size else np.zeros(3)
+    wheel = body.wheel_radius > 0.0
+    length = 2 * half[0] if half[0] > 0 else (2 * body.wheel_radius if wheel else DEFAULT_SIZE)
+    width = 2 * half[1] if half[1] > 0 else (
+        2 * semi_gauge * WHEEL_WIDTH_FACTOR if wheel and semi_gauge > 0
+        else CARBODY_WIDTH if body.station is None else DEFAULT_SIZE)
+    depth = 2 * half[2] if half[2] > 0 else (2 * body.wheel_radius if wheel else DEFAULT_SIZE)
+    return float(length), float(width), float(depth)
+
+
+def outline(view: str, x: float, height: float, length: float, size: float,
+            dof: np.ndarray, scale: float) -> tuple[np.ndarray, np.ndarray]:
+    """Corners of a body's box displaced by ``scale`` × its motion ``dof`` (real, the five
+    body degrees of freedom) in one view.
+
+    Parameters
+    ----------
+    view : {"plan", "side"}
+        Plan: (x, y) corners at p_z = 0; side: (x, z) corners at p_y = 0 [m].
+    x, height : float
+        Reference point along the train and above the rail [m].
+    length, size : float
+        Box length and width (plan) or depth (side) [m].
+    dof : ndarray (5,)
+        y, z [m], roll, pitch, yaw [rad].
+    scale : float
+        Factor on the motion (drawing exaggeration) [-].
+
+    Returns
+    -------
+    (X, Y) : ndarray (4,), ndarray (4,)
+        Along the train and lateral (plan) or vertical (side) coordinates [m] of the corners
+        (−L/2, −s/2), (L/2, −s/2), (L/2, s/2), (−L/2, s/2).
+    """
+    y, z, phi, chi, psi = scale * np.asarray(dof, float)
+    px = np.array([-0.5, 0.5, 0.5, -0.5]) * length
+    pq = np.array([-0.5, -0.5, 0.5, 0.5]) * size
+    if view == "plan":              # p = (px, pq, 0)
+        return x + px - psi * pq, pq + y + psi * px
+    if view == "side":              # p = (px, 0, pq)
+        return x + px + chi * pq, height + pq + z - chi * px
+    raise ValueError(f"view must be 'plan' or 'side', got {view!r}")
