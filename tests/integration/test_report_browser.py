@@ -8,6 +8,7 @@ import os
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from raildyn.cli import main
@@ -82,9 +83,22 @@ def test_report_renders_in_chromium(report, tmp_path):
         plotly_traces = page.evaluate(
             "Array.from(document.querySelectorAll('.interactive .plotly-graph-div'))"
             ".map(g => g.querySelectorAll('.scatterlayer .trace').length)")
-        first = page.evaluate("document.querySelector('.mode polyline').getAttribute('points')")
+        # the Talgo set is a topology model: each mode animates every body in both views
+        n_polygons = page.evaluate("document.querySelectorAll('.mode polygon.body').length")
+        names = page.evaluate("Array.from(document.querySelector('.mode').querySelectorAll("
+                              "'polygon.body')).map(p => p.getAttribute('data-body'))")
+        frames0 = page.evaluate("window.raildynFrames")
+        first = page.evaluate("document.querySelector('.mode polygon.body')"
+                              ".getAttribute('points')")
         page.wait_for_timeout(400)
-        later = page.evaluate("document.querySelector('.mode polyline').getAttribute('points')")
+        later = page.evaluate("document.querySelector('.mode polygon.body')"
+                              ".getAttribute('points')")
+        frames1 = page.evaluate("window.raildynFrames")
+        # the page moves a box as raildyn.results.bodies.outline does
+        probe = {"x": 20.0, "h": 1.1, "L": 13.0, "W": 2.9, "D": 1.4}
+        q = [0.01, 0.02, 0.003, 0.004]                   # y, z, pitch, yaw (scaled)
+        js_corners = {v: page.evaluate(f"window.raildynCorners({probe}, {q}, '{v}')")
+                      for v in ("plan", "side")}
         shot = tmp_path / "report.png"
         page.screenshot(path=str(shot), full_page=True)
         browser.close()
@@ -93,6 +107,15 @@ def test_report_renders_in_chromium(report, tmp_path):
     assert len(widths) >= 4 and all(w > 0 for w in widths)
     assert n_anim >= 1
     assert first and later and first != later          # the mode shape moves
+    assert frames1 > frames0                            # frame after frame
+    from raildyn.results.bodies import outline
+    dof = [q[0], q[1], 0.0, q[2], q[3]]
+    for v, size in (("plan", probe["W"]), ("side", probe["D"])):
+        X, Y = outline(v, probe["x"], probe["h"], probe["L"], size, dof, 1.0)
+        np.testing.assert_allclose(js_corners[v], np.column_stack([X, Y]), atol=1e-12)
+    bodies = [f"car {k}" for k in range(1, 6)] + [f"rodal {j}" for j in range(1, 7)]
+    assert names == bodies + bodies                      # plan view, then side view
+    assert n_polygons == n_anim * 2 * len(bodies)
     assert shot.stat().st_size > 10_000
     from raildyn.plotting.interactive import available
     if available():                      # the optional interactive root locus drew its traces

@@ -102,20 +102,13 @@ def _mode_shapes(result, n_modes: int) -> Figure:
     return fig
 
 
-#: The largest displacement of any body's outline in a mode drawing, as a share of the widest
-#: body's width (the exaggeration that makes small motions visible).
-BODY_MOTION_SHARE = 0.5
 _KIND_COLOURS = ("C0", "C3", "C2", "C1", "C4", "C5")
 
 
 def body_scale(bodies, i: int) -> float:
-    """Factor on mode ``i``'s motion so that the largest displacement of any corner of any
-    body's box, in either view, is BODY_MOTION_SHARE × the widest body's width [-]."""
-    y, z, _, chi, psi = (bodies.shapes[:, k, i] for k in range(5))
-    hl, hw, hd = 0.5 * bodies.length, 0.5 * bodies.width, 0.5 * bodies.depth
-    peak = max(np.max(np.abs(y) + np.abs(psi) * hl), np.max(np.abs(psi) * hw),
-               np.max(np.abs(z) + np.abs(chi) * hl), np.max(np.abs(chi) * hd))
-    return BODY_MOTION_SHARE * float(bodies.width.max()) / peak if peak > 0 else 1.0
+    """Factor on mode ``i``'s motion in the drawings (:meth:`raildyn.results.bodies.
+    BodyShapes.scale`)."""
+    return bodies.scale(i)
 
 
 def draw_bodies(ax, bodies, i: int, view: str, scale: float) -> None:

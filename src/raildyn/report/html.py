@@ -6,7 +6,8 @@ write — ``modes.nc`` (``raildyn modes --out``), ``stability.nc`` (``raildyn st
 dimension, e.g. from ``raildyn simulate --out``) — and a train description (``--train FILE``, a
 train TOML in the folder, or the ``train`` attribute of a study), and writes one HTML file:
 plots inlined as base64 PNG, mode-shape animations as inline SVG driven by a few lines of
-JavaScript (no CDN, no network: it opens offline).
+JavaScript (no CDN, no network: it opens offline) — for a topology model every body a box in
+plan and side view moved by its complex motion over one period (``raildyn.results.bodies``).
 """
 
 from __future__ import annotations
@@ -193,6 +194,10 @@ def _mode_data(ds, trains: list[Path], n_modes: int = 6) -> tuple[list[dict], st
     ys = [i for i, n in enumerate(names) if n[0] == "y" and n[1:].isdigit()]
     kind = "train" if ys else ("rig" if names == ["u", "psi"] else "other")
     out = []
+    from ..results.bodies import BodyShapes
+    bodies = BodyShapes.from_dataset(ds)
+    if bodies is not None:
+        return [_body_record(bodies, int(m), ds) for m in chosen], ""
     if kind == "train":
         n = len(ys)
         lengths = _lengths(trains, n)
@@ -225,6 +230,23 @@ def _mode_data(ds, trains: list[Path], n_modes: int = 6) -> tuple[list[dict], st
     else:
         note = " (no drawing for these coordinates)"
     return out, note
+
+
+def _body_record(bodies, m: int, ds) -> dict:
+    """One mode's animation data: every body's box (x, height, length, width, depth [m],
+    kind) and its complex y, z [m], pitch, yaw [rad] (re, im), with the drawing's scale
+    (:meth:`raildyn.results.bodies.BodyShapes.scale`). The page moves each box as
+    ``raildyn.results.bodies.outline`` does, at the phases of one period."""
+    dofs = (0, 1, 3, 4)                                   # y, z, pitch, yaw
+    r = lambda v: round(float(v), 6)
+    return {"bodies": [{"name": n, "kind": k, "x": r(bodies.x[j]), "h": r(bodies.height[j]),
+                        "L": r(bodies.length[j]), "W": r(bodies.width[j]),
+                        "D": r(bodies.depth[j]),
+                        "q": [[r(bodies.shapes[j, d, m].real), r(bodies.shapes[j, d, m].imag)]
+                              for d in dofs]}
+                       for j, (n, k) in enumerate(zip(bodies.names, bodies.kinds))],
+            "scale": float(bodies.scale(m)), "label": str(ds["label"].values[m]),
+            "f": float(ds["frequency"].values[m]), "zeta": float(ds["damping_ratio"].values[m])}
 
 
 def _modes_section(path: Path, ds, trains: list[Path], uid: int) -> str:
@@ -391,6 +413,59 @@ img.plot{max-width:600px;margin:4px;border:1px solid #eee}.row{display:flex;flex
 
 _JS = """
 (function(){
+ var KIND=['#1f77b4','#d62728','#2ca02c','#ff7f0e','#9467bd','#8c564b'];
+ // every body a box: plan (x, y) corners at p_z = 0, side (x, z) corners at p_y = 0, moved
+ // by the small-rotation law d_y = y + psi p_x, d_x = -psi p_y (plan); d_z = z - chi p_x,
+ // d_x = chi p_z (side), the motion Re(q e^(i ph)) times the stated scale
+ function bodyViews(m, it, view, box){
+   var ns='http://www.w3.org/2000/svg', b=m.bodies, kinds=[];
+   var x0=1e9, x1=-1e9, w=0, z0=1e9, z1=-1e9;
+   b.forEach(function(o){ x0=Math.min(x0,o.x-o.L/2); x1=Math.max(x1,o.x+o.L/2);
+     w=Math.max(w,o.W); z0=Math.min(z0,o.h-o.D/2); z1=Math.max(z1,o.h+o.D/2);
+     if(kinds.indexOf(o.kind)<0) kinds.push(o.kind); });
+   // plan: y in [-w, w] (half the widest body's width of motion, the stated scale's limit);
+   // side: z from the lowest to the highest box, with the same margin
+   var pad=0.5*w, sx=(W-20)/((x1-x0)||1), sz=(H-20)/((z1-z0)+2*pad);
+   it.map={plan:{sx:sx, ox:10-sx*x0, sy:(H-20)/(w+2*pad), oy:H/2},
+           side:{sx:sx, ox:10-sx*x0, sy:sz, oy:H-10+sz*(z0-pad)}};
+   var scale=document.createElement('p');
+   scale.textContent='motion \u00d7 '+m.scale.toPrecision(3)+' ';
+   kinds.forEach(function(k,i){ var sp=document.createElement('span');
+     sp.textContent='\u25a0 '+k+' '; sp.style.color=KIND[i%KIND.length]; scale.appendChild(sp); });
+   box.appendChild(scale);
+   it.polys={plan:[], side:[]};
+   [['plan','plan view (from above), front to the right'],['side','side view']].forEach(function(v){
+     var svg=view(v[1]);
+     if(v[0]=='side'){ var rail=svg.querySelector('line'); var yr=it.map.side.oy.toFixed(1);
+       rail.setAttribute('y1',yr); rail.setAttribute('y2',yr); }      // the rail plane z = 0
+     b.forEach(function(o){ var pg=document.createElementNS(ns,'polygon');
+       var c=KIND[kinds.indexOf(o.kind)%KIND.length];
+       pg.setAttribute('fill',c); pg.setAttribute('fill-opacity','0.5'); pg.setAttribute('stroke',c);
+       pg.setAttribute('class','body'); pg.setAttribute('data-body',o.name);
+       svg.appendChild(pg); it.polys[v[0]].push(pg); });
+   });
+ }
+ // corners [[X, Y]...] [m] of body o in view v for the motion q = (y, z, pitch, yaw), already
+ // scaled (as raildyn.results.bodies.outline)
+ function corners(o, q, v){
+   var px=[-o.L/2,o.L/2,o.L/2,-o.L/2], half=(v=='plan'?o.W:o.D)/2, pq=[-half,-half,half,half];
+   var out=[];
+   for(var n=0;n<4;n++){
+     if(v=='plan') out.push([o.x+px[n]-q[3]*pq[n], pq[n]+q[0]+q[3]*px[n]]);
+     else out.push([o.x+px[n]+q[2]*pq[n], o.h+pq[n]+q[1]-q[2]*px[n]]); }
+   return out;
+ }
+ window.raildynCorners=corners;
+ function moveBodies(it, ph){
+   var c=Math.cos(ph), s=Math.sin(ph), k=it.m.scale;
+   it.m.bodies.forEach(function(o,j){
+     var q=o.q.map(function(a){return k*(a[0]*c-a[1]*s);});   // Re(q e^(i ph)) x scale
+     ['plan','side'].forEach(function(v){ var t=it.map[v];
+       it.polys[v][j].setAttribute('points', corners(o, q, v).map(function(p){
+         return (t.ox+t.sx*p[0]).toFixed(1)+','+(t.oy-t.sy*p[1]).toFixed(1); }).join(' '));
+     });
+   });
+ }
  function pts(xs, re, im, ph, sx, x0, y0, sy){
    var c=Math.cos(ph), s=Math.sin(ph), out=[];
    for(var i=0;i<xs.length;i++){ out.push((x0+sx*xs[i]).toFixed(1)+','+
@@ -417,7 +492,8 @@ _JS = """
        l.setAttribute('fill','none'); l.setAttribute('stroke',color); l.setAttribute('stroke-width',width);
        svg.appendChild(l); return l;}
      var it={m:m};
-     if(m.rig){ var svg=view('plan view: wheelset (lateral u, yaw psi)');
+     if(m.bodies){ bodyViews(m, it, view, box); }
+     else if(m.rig){ var svg=view('plan view: wheelset (lateral u, yaw psi)');
        it.axle=poly(svg,'#c33',4); }
      else { var xs=m.x, span=(xs[xs.length-1]-xs[0])||1, sx=(W-30)/span;
        var sc=peak([m.y[0].concat(m.u?m.u[0]:[], m.z?m.z[0]:[]),
@@ -433,9 +509,12 @@ _JS = """
    });
  });
  window.raildynAnimations=items.length;
+ window.raildynFrames=0;
  function frame(ts){
    var ph=2*Math.PI*((ts||0)/2000%1);
+   window.raildynFrames++;
    items.forEach(function(it){ var m=it.m;
+     if(m.bodies){ moveBodies(it, ph); return; }
      if(m.rig){ var c=Math.cos(ph),s=Math.sin(ph);
        var u=(m.rig[0][0]*c-m.rig[0][1]*s), ps=(m.rig[1][0]*c-m.rig[1][1]*s);
        var nu=peak([[m.rig[0][0]],[m.rig[0][1]]]), np_=peak([[m.rig[1][0]],[m.rig[1][1]]]);

@@ -19,7 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["BodyShapes", "BODY_DOFS", "CARBODY_WIDTH", "DEFAULT_SIZE", "outline"]
+__all__ = ["BodyShapes", "BODY_DOFS", "CARBODY_WIDTH", "DEFAULT_SIZE", "MOTION_SHARE",
+           "outline"]
 
 #: Degrees of freedom of a body, the order of :attr:`BodyShapes.shapes` (as the topology's).
 BODY_DOFS = ("y", "z", "roll", "pitch", "yaw")
@@ -30,6 +31,9 @@ CARBODY_WIDTH = 2.9
 WHEEL_WIDTH_FACTOR = 1.0
 #: Drawn length, width or depth of a body whose markers do not span that direction [m].
 DEFAULT_SIZE = 1.0
+#: The largest displacement of any body's outline in a mode drawing, as a share of the widest
+#: body's width (the exaggeration that makes small motions visible).
+MOTION_SHARE = 0.5
 
 
 @dataclass(frozen=True)
@@ -94,6 +98,16 @@ class BodyShapes:
         data["body_shape_real"] = (("body", "body_dof", "mode"), self.shapes.real, attrs)
         data["body_shape_imag"] = (("body", "body_dof", "mode"), self.shapes.imag, attrs)
         return data, {"body": list(self.names), "body_dof": list(BODY_DOFS)}
+
+    def scale(self, i: int) -> float:
+        """Factor on mode ``i``'s motion for a drawing: the largest displacement of any corner
+        of any body's box, in plan or side view, is MOTION_SHARE × the widest body's width
+        [-] (the modulus over the period: the drawn motion never exceeds it)."""
+        y, z, _, chi, psi = (self.shapes[:, k, i] for k in range(5))
+        hl, hw, hd = 0.5 * self.length, 0.5 * self.width, 0.5 * self.depth
+        peak = max(np.max(np.abs(y) + np.abs(psi) * hl), np.max(np.abs(psi) * hw),
+                   np.max(np.abs(z) + np.abs(chi) * hl), np.max(np.abs(chi) * hd))
+        return MOTION_SHARE * float(self.width.max()) / peak if peak > 0 else 1.0
 
     @classmethod
     def from_dataset(cls, ds) -> "BodyShapes | None":
