@@ -194,6 +194,8 @@ def topology_labels(model, eigenvalues: np.ndarray, shapes: np.ndarray,
                if oscillatory and zeta < HUNTING_MAX_DAMPING else None)
         if who is not None:
             label = describe(who, "hunting", kind_of[who[0]])
+        elif not col.any():                 # no body moves (a mode of internal states only)
+            label = "no body motion"
         else:
             label = _words(keys, col, groups, gkeys[order[0]])
             if len(order) > 1 and totals[order[1]] >= second_fraction:

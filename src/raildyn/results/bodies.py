@@ -159,7 +159,8 @@ def outline(view: str, x: float, height: float, length: float, size: float,
         Along the train and lateral (plan) or vertical (side) coordinates [m] of the corners
         (−L/2, −s/2), (L/2, −s/2), (L/2, s/2), (−L/2, s/2).
     """
-    y, z, phi, chi, psi = scale * np.asarray(dof, float)
+    # the roll moves no point of the plan (p_z = 0) or side (p_y = 0) outline
+    y, z, _roll, chi, psi = scale * np.asarray(dof, float)
     px = np.array([-0.5, 0.5, 0.5, -0.5]) * length
     pq = np.array([-0.5, -0.5, 0.5, 0.5]) * size
     if view == "plan":              # p = (px, pq, 0)
