@@ -35,7 +35,7 @@ def car():
 
 
 def _energy_by_group(res, i):
-    kind = {k: k.split(" ")[0] for k, _ in res.body_energy_keys}
+    kind = dict(zip(res.bodies.names, res.bodies.kinds))
     out = {}
     for (b, m), f in zip(res.body_energy_keys, res.body_energy_fractions[:, i]):
         out[(kind[b], m)] = out.get((kind[b], m), 0.0) + f
@@ -77,17 +77,31 @@ def test_13_car_labels_are_readable_and_name_the_bodies(talgo13):
     assert max(shares, key=shares.get) == "car 13"
 
 
-def test_the_named_bodies_hold_the_dominant_motion(talgo13, car):
+def _vehicle_modes():
+    """The vehicles builder's examples: a car on two bogies (Cooperrider), a set on Jakobs
+    bogies between power cars (TGV-like), the 13-car set between power cars."""
+    return [raildyn.modes(raildyn.load(EXAMPLES / f), V) for f, V in (
+        ("cooperrider_car.toml", 40.0), ("tgv_like.toml", 80.0),
+        ("talgo_like_13_power_heads.toml", 55.0))]
+
+
+@pytest.fixture(scope="module")
+def vehicles():
+    return _vehicle_modes()
+
+
+def test_the_named_bodies_hold_the_dominant_motion(talgo13, car, vehicles):
     """The first phrase of each label is the (kind, motion) with the largest energy share, and
-    the bodies it names hold at least PARTICIPATION_FRACTION of that motion's energy."""
-    for res in (talgo13, raildyn.modes(car, 40.0)):
+    the bodies it names hold at least PARTICIPATION_FRACTION of that motion's energy (every
+    vehicle kind: Talgo set, bogie cars, Jakobs set, power cars)."""
+    for res in [talgo13, raildyn.modes(car, 40.0)] + vehicles:
         for i, lab in enumerate(res.labels):
-            if "hunting" in lab:
+            if "hunting" in lab or lab == "series elements (internal)":
                 continue
             groups = _energy_by_group(res, i)
             kind, motion = max(groups, key=groups.get)
             head = generic_label(lab).replace(" (aperiodic)", "").split("+")[0]
-            assert head == f"{kind} {motion}", (lab, kind, motion)
+            assert head.removeprefix("power ") == f"{kind} {motion}", (lab, kind, motion)
             named = _named(lab.replace(" (aperiodic)", ""), kind)
             held = sum(f for (b, m), f in zip(res.body_energy_keys,
                                                 res.body_energy_fractions[:, i])
@@ -95,17 +109,25 @@ def test_the_named_bodies_hold_the_dominant_motion(talgo13, car):
             assert held >= PARTICIPATION_FRACTION * groups[(kind, motion)] - 1e-9, lab
 
 
-def _named(lab, kind):
+def _named(lab, kind, nouns=("car", "bogie", "wheelset", "rodal", "power car")):
     """Bodies a label's first phrase names: 'car 4 …', or its first list '(cars 3–9)',
-    '(cars 1, 2, 13)', '(4 cars in 2–13)' (all of the range: a superset)."""
-    m = re.match(rf"^{kind} (\d+) ", lab)
+    '(cars 1, 2, 13)', '(4 cars in 2–13)', '(cars 1–3, power car 1)' (a range: all of it)."""
+    single = {n + ("es" if n.endswith("al") else "s"): n for n in nouns}
+    m = re.match(rf"^((?:power )?{kind}) (\d+) ", lab)
     if m:
-        return {f"{kind} {m.group(1)}"}
-    inner = re.search(r"\((?:\d+ )?\w+ (?:in )?([\d–, ]+)\)", lab).group(1)
-    if "–" in inner:
-        lo, hi = (int(v) for v in inner.split("–"))
-        return {f"{kind} {n}" for n in range(lo, hi + 1)}
-    return {f"{kind} {int(n)}" for n in inner.split(",")}
+        return {f"{m.group(1)} {m.group(2)}"}
+    inner = re.search(r"\(([^)]*)\)", lab).group(1)
+    out, noun = set(), None
+    for tok in inner.split(", "):
+        m = re.match(r"^(?:\d+ )?(\D+?) (?:in )?(\d+)(?:–(\d+))?$", tok)
+        if m:
+            noun = single.get(m.group(1), m.group(1))
+            lo = int(m.group(2))
+            hi = int(m.group(3)) if m.group(3) else lo
+        else:                                  # a number continuing the list '1, 2, 13'
+            lo = hi = int(tok)
+        out |= {f"{noun} {n}" for n in range(lo, hi + 1)}
+    return out
 
 
 def test_bogie_yaw_mode_is_labelled_bogie_2_yaw(car):
@@ -149,6 +171,31 @@ def test_solid_wheelset_kinematic_mode_is_wheelset_hunting(car):
     q[car.coordinate_names.index("wheelset 2 yaw"), 0] = -s / V
     assert label_modes(car, np.array([s]), q, speed=V)[0] != "wheelset 2 hunting"
     assert label_modes(car, np.array([s]), q)[0] != "wheelset 2 hunting"   # phase test
+
+
+def test_vehicle_kinds_labels_are_readable_and_hunting_is_kinematic(vehicles):
+    """On the vehicles builder's examples every label is one or two '<bodies> <motion>'
+    phrases of at most 80 characters; every 'hunting' mode's most active wheelset rolls
+    kinematically (|s y − V ψ| ≤ ½ max(|s y|, |V ψ|)), and the Cooperrider car has one."""
+    word = r"(?:power car|car|bogie|wheelset|rodal)"
+    phrase = rf"{word}(?: \d+)? {MOTION}(?:\+{MOTION})?(?: \([^)]*\))?"
+    pattern = re.compile(rf"^{phrase}(?:\+{phrase})?(?: \(aperiodic\))?$")
+    for res, V in zip(vehicles, (40.0, 80.0, 55.0)):
+        b = res.bodies
+        for i, lab in enumerate(res.labels):
+            if lab == "series elements (internal)":     # a damper's stroke (modal.modes)
+                continue
+            assert pattern.match(lab) and len(lab) <= 80, lab
+            if "hunting" not in lab:
+                continue
+            share = {}          # each wheelset's lateral + yaw share of the kinetic energy
+            for (name, m), f in zip(res.body_energy_keys, res.body_energy_fractions[:, i]):
+                if name.startswith("wheelset") and m in ("lateral", "yaw"):
+                    share[name] = share.get(name, 0.0) + f
+            k = b.names.index(max(share, key=share.get))
+            s, y, psi = res.eigenvalues[i], b.shapes[k, 0, i], b.shapes[k, 4, i]
+            assert abs(s * y - V * psi) <= 0.5 * max(abs(s * y), abs(V * psi)) + 1e-12, lab
+    assert any("wheelset" in lab and "hunting" in lab for lab in vehicles[0].labels)
 
 
 def test_conjugate_modes_share_labels(car):

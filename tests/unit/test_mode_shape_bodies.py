@@ -117,3 +117,17 @@ def test_rig_keeps_its_drawing():
     assert res.bodies is None
     fig = res.plot("shapes", n_modes=1)
     assert fig.axes[0].lines and not fig.axes[0].patches
+
+
+def test_jakobs_set_between_power_cars_draws_every_body():
+    """The TGV-like set (power cars, carbodies on shared Jakobs bogies, wheelsets): one patch
+    per body in each view of each mode drawn; bodies in the Dataset with their kinds."""
+    res = raildyn.modes(raildyn.load(EXAMPLES / "tgv_like.toml"), 80.0)
+    b = res.bodies
+    assert {"car", "bogie", "wheelset"} == set(b.kinds)
+    assert "power car 1" in b.names
+    fig = res.plot("shapes", n_modes=2)
+    for ax in fig.axes[:4]:
+        assert sorted(p.get_gid() for p in ax.patches) == sorted(b.names)
+    ds = res.to_dataset()
+    assert ds.sizes["body"] == len(b.names) and ds.sizes["body_dof"] == 5

@@ -16,6 +16,7 @@ motion of one body kind, the bodies that carry it, and a second motion when it h
     car lateral (cars 3–9)        spread over bodies 3 to 9 (or most of them)
     car pitch (cars 1, 2, 13)     a few bodies apart
     car yaw (4 cars in 2–13)      spread thinly over a range
+    car lateral (cars 1–6, power car 1)   bodies of one kind with different names
     wheelset 2 hunting            an oscillatory mode of the running gear's lateral plane in
                                   which a solid wheelset rolls kinematically (ẏ ≈ V ψ)
 
@@ -109,22 +110,40 @@ def _plural(noun: str) -> str:
 
 
 def describe(bodies: list[str], motion: str, kind: str) -> str:
-    """Words for ``motion`` of ``bodies`` (names of one kind, largest share first)."""
+    """Words for ``motion`` of ``bodies`` (names of one kind, largest share first):
+    ``"car 4 lateral"``, ``"car lateral (cars 3–9)"``, ``"car lateral (cars 1–6, power car
+    1)"`` (bodies of one kind named with different words)."""
     if len(bodies) == 1:
         return f"{bodies[0]} {motion}"
-    parts = [_NUMBERED.match(b) for b in bodies]
-    if all(parts) and len({p.group(1) for p in parts}) == 1:
-        noun = parts[0].group(1)
-        nums = sorted(int(p.group(2)) for p in parts)
-        span = nums[-1] - nums[0] + 1
-        if span == len(nums) or (len(nums) > 3 and len(nums) >= SPAN_FILL * span):
-            return f"{noun} {motion} ({_plural(noun)} {nums[0]}–{nums[-1]})"
-        if len(nums) <= 3:
-            return f"{noun} {motion} ({_plural(noun)} {', '.join(map(str, nums))})"
-        return f"{noun} {motion} ({len(nums)} {_plural(noun)} in {nums[0]}–{nums[-1]})"
-    if len(bodies) == 2:
-        return f"{bodies[0]} and {bodies[1]} {motion}"
+    numbered: dict[str, list[int]] = {}
+    others = []
+    for b in bodies:
+        m = _NUMBERED.match(b)
+        if m:
+            numbered.setdefault(m.group(1), []).append(int(m.group(2)))
+        else:
+            others.append(b)
+    if len(numbered) == 1 and not others:
+        noun, nums = next(iter(numbered.items()))
+        return f"{noun} {motion} ({_numbers(noun, nums)})"
+    parts = [_numbers(noun, nums) for noun, nums in numbered.items()] + others
+    if len(parts) <= 3:
+        return f"{kind} {motion} ({', '.join(parts)})"
     return f"{kind} {motion} ({len(bodies)} bodies)"
+
+
+def _numbers(noun: str, nums: list[int]) -> str:
+    """``"car 4"``, ``"cars 3–9"`` (a range, or most of it), ``"cars 1, 2, 13"``, ``"4 cars
+    in 2–13"``."""
+    nums = sorted(nums)
+    if len(nums) == 1:
+        return f"{noun} {nums[0]}"
+    span = nums[-1] - nums[0] + 1
+    if span == len(nums) or (len(nums) > 3 and len(nums) >= SPAN_FILL * span):
+        return f"{_plural(noun)} {nums[0]}–{nums[-1]}"
+    if len(nums) <= 3:
+        return f"{_plural(noun)} {', '.join(map(str, nums))}"
+    return f"{len(nums)} {_plural(noun)} in {nums[0]}–{nums[-1]}"
 
 
 def _participants(shares: dict[str, float]) -> list[str]:

@@ -96,8 +96,9 @@ def _mode_shapes(result, n_modes: int) -> Figure:
     scale_text = ("bodies displaced by the real part of the shape × the stated factor; "
                   "grey: at rest" if bodies is not None
                   else "real part of the shape, arbitrary scale")
-    fig.suptitle(f"{result.name}: least-damped modes at V = {result.speed:.1f} m/s "
-                 f"({scale_text})", fontsize=9)
+    import textwrap
+    fig.suptitle(textwrap.fill(f"{result.name}: least-damped modes at V = {result.speed:.1f} "
+                               f"m/s ({scale_text})", 120), fontsize=9)
     fig.tight_layout()
     return fig
 
