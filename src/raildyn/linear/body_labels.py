@@ -197,29 +197,51 @@ def topology_labels(model, eigenvalues: np.ndarray, shapes: np.ndarray,
     """
     topo = model.reduction.topology
     kind_of = {b.name: b.kind for b in topo.bodies}
-    solid = _solid_wheelsets(model)
     groups: dict[tuple[str, str], list[int]] = {}
     for r, (body, motion) in enumerate(keys):
         groups.setdefault((kind_of[body], motion), []).append(r)
     gkeys = list(groups)
+    # every mode at once: the groups' shares, the running gear's lateral + yaw share and each
+    # solid wheelset's lateral + yaw share (one matrix product each)
+    G = np.zeros((len(gkeys), len(keys)))
+    for g, rows in enumerate(groups.values()):
+        G[g, rows] = 1.0
+    totals_all = G @ fractions
+    planar = np.array([kind_of[b] in RUNNING_GEAR_KINDS and m in ("lateral", "yaw")
+                       for b, m in keys], float)
+    gear_all = planar @ fractions if len(keys) else np.zeros(len(eigenvalues))
+    solid = sorted(_solid_wheelsets(model))
+    where = {b: k for k, b in enumerate(solid)}
+    S = np.zeros((len(solid), len(keys)))
+    for r, (b, m) in enumerate(keys):
+        if b in where and m in ("lateral", "yaw"):
+            S[where[b], r] = 1.0
+    solid_all = S @ fractions
+    moving = fractions.any(axis=0)
+    red = model.reduction
     labels = []
     for i, s in enumerate(eigenvalues):
         col = fractions[:, i]
-        totals = np.array([col[groups[g]].sum() for g in gkeys])
-        order = np.argsort(-totals, kind="stable")
+        totals = totals_all[:, i]
+        first = int(np.argmax(totals))
+        rest = totals.copy()
+        rest[first] = -1.0
+        second = int(np.argmax(rest)) if len(totals) > 1 else None
         oscillatory = abs(s.imag) / (2 * np.pi) > oscillatory_hz
         zeta = -s.real / abs(s) if abs(s) > 0 else 1.0
-        who = (_hunting(model, keys, col, shapes[:, i], s, kind_of, solid, speed)
-               if oscillatory and zeta < HUNTING_MAX_DAMPING else None)
+        who = None
+        if (solid and oscillatory and zeta < HUNTING_MAX_DAMPING
+                and gear_all[i] >= HUNTING_ENERGY):
+            who = _hunting(red, dict(zip(solid, solid_all[:, i])), shapes[:, i], s, speed)
         if who is not None:
             label = describe(who, "hunting", kind_of[who[0]])
-        elif not col.any():                 # no body moves (a mode of internal states only)
+        elif not moving[i]:                 # no body moves (a mode of internal states only)
             label = "no body motion"
         else:
-            label = _words(keys, col, groups, gkeys[order[0]])
-            if len(order) > 1 and totals[order[1]] >= second_fraction:
-                label = _join(label, _words(keys, col, groups, gkeys[order[1]]),
-                              keys, col, groups, gkeys[order[0]], gkeys[order[1]])
+            label = _words(keys, col, groups, gkeys[first])
+            if second is not None and totals[second] >= second_fraction:
+                label = _join(label, _words(keys, col, groups, gkeys[second]),
+                              keys, col, groups, gkeys[first], gkeys[second])
         if not oscillatory:
             label += " (aperiodic)"
         labels.append(label)
@@ -244,31 +266,20 @@ def _join(first: str, second: str, keys, col, groups, g1, g2) -> str:
     return f"{first}+{second}"
 
 
-def _hunting(model, keys, col, shape, s, kind_of, solid, speed) -> list[str] | None:
+def _hunting(red, per_body: dict[str, float], shape, s, speed) -> list[str] | None:
     """The solid wheelsets that hunt in this mode (largest lateral + yaw energy first), or
-    None.
+    None; ``per_body``: each solid wheelset's lateral + yaw share of the energy.
 
     A hunting mode lives in the running gear's lateral plane (its lateral and yaw hold at least
-    ``HUNTING_ENERGY`` of the kinetic energy) and its wheelsets roll kinematically: with no
-    lateral creepage, ẏ = V ψ (Klingel, thesis Annex A), so in a mode x e^(st) the yaw is
-    ψ = (s / V) y — its phase leads the lateral displacement's by arg(s). The wheelset with the
-    most lateral + yaw energy must meet that: |s y − V ψ| ≤ ``KINEMATIC_CREEPAGE`` ·
-    max(|s y|, |V ψ|) when the speed is known, the phase within ``KINEMATIC_PHASE``
-    otherwise."""
-    if not solid:
-        return None
-    gear = sum(col[r] for r, (b, m) in enumerate(keys)
-               if kind_of[b] in RUNNING_GEAR_KINDS and m in ("lateral", "yaw"))
-    if gear < HUNTING_ENERGY:
-        return None
-    per_body: dict[str, float] = {}
-    for r, (b, m) in enumerate(keys):
-        if b in solid and m in ("lateral", "yaw"):
-            per_body[b] = per_body.get(b, 0.0) + col[r]
+    ``HUNTING_ENERGY`` of the kinetic energy: checked by the caller) and its wheelsets roll
+    kinematically: with no lateral creepage, ẏ = V ψ (Klingel, thesis Annex A), so in a mode
+    x e^(st) the yaw is ψ = (s / V) y — its phase leads the lateral displacement's by arg(s).
+    The wheelset with the most lateral + yaw energy must meet that: |s y − V ψ| ≤
+    ``KINEMATIC_CREEPAGE`` · max(|s y|, |V ψ|) when the speed is known, the phase within
+    ``KINEMATIC_PHASE`` otherwise."""
     if not per_body or max(per_body.values()) <= 0.0:
         return None
     bodies = _participants(per_body)
-    red = model.reduction
     y = red.T[red.index[(bodies[0], "y")]] @ shape
     psi = red.T[red.index[(bodies[0], "yaw")]] @ shape
     if abs(y) == 0.0 or abs(psi) == 0.0:

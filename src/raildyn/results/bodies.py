@@ -69,12 +69,14 @@ class BodyShapes:
         if red is None:
             return None
         bodies = red.topology.bodies
-        out = np.zeros((len(bodies), len(BODY_DOFS), shapes.shape[1]), complex)
-        sizes = []
-        for k, b in enumerate(bodies):
-            Tq, _ = red.rows(b.name)
-            out[k] = Tq @ shapes
-            sizes.append(_sizes(b, red.semi_gauge))
+        # b = T q for every body degree of freedom and mode in one product; held ones stay 0
+        idx = np.array([[red.index.get((b.name, d), -1) for d in BODY_DOFS] for b in bodies])
+        held = idx < 0
+        import scipy.sparse                      # T is mostly zeros: a sparse product
+        rows = scipy.sparse.csr_matrix(red.T)[np.where(held, 0, idx).ravel()]
+        out = np.asarray(rows @ shapes).reshape(len(bodies), len(BODY_DOFS), shapes.shape[1])
+        out[held] = 0.0
+        sizes = [_sizes(b, red.semi_gauge) for b in bodies]
         length, width, depth = (np.array(v) for v in zip(*sizes))
         return cls(tuple(b.name for b in bodies), tuple(b.kind for b in bodies),
                    np.array([b.x for b in bodies], float),
