@@ -131,3 +131,16 @@ def test_jakobs_set_between_power_cars_draws_every_body():
         assert sorted(p.get_gid() for p in ax.patches) == sorted(b.names)
     ds = res.to_dataset()
     assert ds.sizes["body"] == len(b.names) and ds.sizes["body_dof"] == 5
+
+
+def test_a_chosen_mode_is_drawn(car):
+    """``plot("shapes", modes=[i])`` draws mode i (its label in the title); a wrong index is
+    an input error naming ``modes``."""
+    from raildyn.errors import InputError
+    _, res = car
+    i = res.labels.index("bogie 2 yaw")
+    fig = res.plot("shapes", modes=[i])
+    assert len(fig.axes) == 2
+    assert "bogie 2 yaw" in fig.axes[0].get_title(loc="left")
+    with pytest.raises(InputError, match="modes"):
+        res.plot("shapes", modes=[len(res.eigenvalues)])

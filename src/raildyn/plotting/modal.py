@@ -11,11 +11,13 @@ from matplotlib.figure import Figure
 __all__ = ["plot_modal", "plot_stability", "save_modal_figures", "save_stability_figures"]
 
 
-def plot_modal(result, kind: str = "table", n_modes: int = 6) -> Figure:
+def plot_modal(result, kind: str = "table", n_modes: int = 6, modes=None) -> Figure:
+    """``"table"``, or ``"shapes"``: plan and side views of the ``n_modes`` least-damped modes,
+    or of the modes whose indices (into ``result.eigenvalues``) are given in ``modes``."""
     if kind == "table":
         return _mode_table(result)
     if kind == "shapes":
-        return _mode_shapes(result, n_modes)
+        return _mode_shapes(result, n_modes, modes)
     raise ValueError(f"kind must be 'table' or 'shapes', got {kind!r}")
 
 
@@ -64,12 +66,22 @@ def _least_damped(result, n: int) -> list[int]:
     return list(order[:n])
 
 
-def _mode_shapes(result, n_modes: int) -> Figure:
-    chosen = _least_damped(result, n_modes)
+def _mode_shapes(result, n_modes: int, modes=None) -> Figure:
+    if modes is None:
+        chosen = _least_damped(result, n_modes)
+    else:
+        chosen = [int(i) for i in np.atleast_1d(modes)]
+        bad = [i for i in chosen if not 0 <= i < len(result.eigenvalues)]
+        if bad or not chosen:
+            from ..errors import InputError
+            raise InputError("modes", f"got {list(np.atleast_1d(modes))!r}; expected mode "
+                             f"indices 0..{len(result.eigenvalues) - 1}")
     lay = result.layout
     fig = Figure(figsize=(11, 1.9 * len(chosen) + 0.6))
     axes = fig.subplots(len(chosen), 2, squeeze=False)
     number = {int(k): n + 1 for n, k in enumerate(result.oscillatory())}   # as in the table
+    # a conjugate's index (ω < 0) is not in the table: named by its index
+    number.update({i: f"[{i}]" for i in chosen if i not in number})
     bodies = getattr(result, "bodies", None)
     for row, i in enumerate(chosen):
         title = (f"#{number[i]}: {result.labels[i]}  f = {result.frequencies[i]:.2f} Hz, "

@@ -239,7 +239,8 @@ class ModalResult:
 
     def plot(self, kind: str = "table", **kwargs):
         """Figures: ``"table"`` (mode table), ``"shapes"`` (plan and side views of the
-        least-damped modes) — see :mod:`raildyn.plotting.modal`."""
+        least-damped modes, ``n_modes=6``, or of chosen ones, ``modes=[i, …]`` indices into
+        ``eigenvalues``) — see :mod:`raildyn.plotting.modal`."""
         from ..plotting import modal as p
         return p.plot_modal(self, kind=kind, **kwargs)
 
