@@ -114,7 +114,8 @@ def test_report_renders_in_chromium(report, tmp_path):
         X, Y = outline(v, probe["x"], probe["h"], probe["L"], size, dof, 1.0)
         np.testing.assert_allclose(js_corners[v], np.column_stack([X, Y]), atol=1e-12)
     bodies = [f"car {k}" for k in range(1, 6)] + [f"rodal {j}" for j in range(1, 7)]
-    assert names == bodies + bodies                      # plan view, then side view
+    half = len(names) // 2                               # plan view, then side view
+    assert sorted(names[:half]) == sorted(names[half:]) == sorted(bodies)
     assert n_polygons == n_anim * 2 * len(bodies)
     assert shot.stat().st_size > 10_000
     from raildyn.plotting.interactive import available

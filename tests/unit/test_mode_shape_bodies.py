@@ -9,7 +9,7 @@ import xarray as xr
 import raildyn
 from raildyn.model.assembly import assemble
 from raildyn.plotting.modal import body_scale
-from raildyn.results.bodies import BodyShapes, outline
+from raildyn.results.bodies import MAX_DRAWN_ROTATION, BodyShapes, outline
 
 from ..conftest import EXAMPLES
 from .bogie_car import CAR_LENGTH, H_CAR, SEMI_WHEELBASE, bogie_car_model
@@ -84,6 +84,20 @@ def test_figure_has_one_patch_per_body_per_view_displaced_by_the_mode(car):
         for k, p in ((b.names.index(p.get_gid()), p) for p in axes[0].patches)]
     assert max(moved) <= 0.5 * b.width.max() * (1 + 1e-12)
     assert max(moved) > 0.1 * b.width.max()
+    # and no drawn pitch or yaw beyond MAX_DRAWN_ROTATION; one of the two limits is reached
+    for i in range(len(res.eigenvalues)):
+        s = b.scale(i)
+        turn = s * np.abs(b.shapes[:, [3, 4], i]).max()
+        a = np.abs(b.shapes[:, :, i])
+        corner = s * max(np.max(a[:, 0] + a[:, 4] * 0.5 * b.length),
+                         np.max(a[:, 4] * 0.5 * b.width),
+                         np.max(a[:, 1] + a[:, 3] * 0.5 * b.length),
+                         np.max(a[:, 3] * 0.5 * b.depth))
+        assert turn <= MAX_DRAWN_ROTATION * (1 + 1e-12)
+        assert corner <= 0.5 * b.width.max() * (1 + 1e-12) + 1e-12
+        assert (turn == pytest.approx(MAX_DRAWN_ROTATION)
+                or corner >= 0.5 * b.width.max() * (1 - 1e-12)
+                or np.abs(b.shapes[:, :, i]).max() == 0)
 
 
 def test_outline_kinematics_match_the_marker_law():

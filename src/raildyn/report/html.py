@@ -438,11 +438,14 @@ _JS = """
      var svg=view(v[1]);
      if(v[0]=='side'){ var rail=svg.querySelector('line'); var yr=it.map.side.oy.toFixed(1);
        rail.setAttribute('y1',yr); rail.setAttribute('y2',yr); }      // the rail plane z = 0
-     b.forEach(function(o){ var pg=document.createElementNS(ns,'polygon');
+     var order=b.map(function(o,j){return j;});       // larger boxes behind smaller ones
+     var area=function(o){return o.L*(v[0]=='plan'?o.W:o.D);};
+     order.sort(function(p,q){return area(b[q])-area(b[p]);});
+     order.forEach(function(j){ var o=b[j], pg=document.createElementNS(ns,'polygon');
        var c=KIND[kinds.indexOf(o.kind)%KIND.length];
        pg.setAttribute('fill',c); pg.setAttribute('fill-opacity','0.5'); pg.setAttribute('stroke',c);
        pg.setAttribute('class','body'); pg.setAttribute('data-body',o.name);
-       svg.appendChild(pg); it.polys[v[0]].push(pg); });
+       svg.appendChild(pg); it.polys[v[0]][j]=pg; });
    });
  }
  // corners [[X, Y]...] [m] of body o in view v for the motion q = (y, z, pitch, yaw), already

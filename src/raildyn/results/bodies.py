@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["BodyShapes", "BODY_DOFS", "CARBODY_WIDTH", "DEFAULT_SIZE", "MOTION_SHARE",
-           "outline"]
+           "MAX_DRAWN_ROTATION", "outline"]
 
 #: Degrees of freedom of a body, the order of :attr:`BodyShapes.shapes` (as the topology's).
 BODY_DOFS = ("y", "z", "roll", "pitch", "yaw")
@@ -34,6 +34,8 @@ DEFAULT_SIZE = 1.0
 #: The largest displacement of any body's outline in a mode drawing, as a share of the widest
 #: body's width (the exaggeration that makes small motions visible).
 MOTION_SHARE = 0.5
+#: The largest drawn pitch or yaw [rad] (about 11°).
+MAX_DRAWN_ROTATION = 0.2
 
 
 @dataclass(frozen=True)
@@ -104,12 +106,18 @@ class BodyShapes:
     def scale(self, i: int) -> float:
         """Factor on mode ``i``'s motion for a drawing: the largest displacement of any corner
         of any body's box, in plan or side view, is MOTION_SHARE × the widest body's width
-        [-] (the modulus over the period: the drawn motion never exceeds it)."""
+        [-] (the modulus over the period: the drawn motion never exceeds it), and no drawn
+        pitch or yaw exceeds MAX_DRAWN_ROTATION (the small-rotation drawing stays a rigid
+        box to the eye)."""
         y, z, _, chi, psi = (self.shapes[:, k, i] for k in range(5))
         hl, hw, hd = 0.5 * self.length, 0.5 * self.width, 0.5 * self.depth
         peak = max(np.max(np.abs(y) + np.abs(psi) * hl), np.max(np.abs(psi) * hw),
                    np.max(np.abs(z) + np.abs(chi) * hl), np.max(np.abs(chi) * hd))
-        return MOTION_SHARE * float(self.width.max()) / peak if peak > 0 else 1.0
+        if peak <= 0:
+            return 1.0
+        turn = max(np.max(np.abs(chi)), np.max(np.abs(psi)))
+        scale = MOTION_SHARE * float(self.width.max()) / peak
+        return min(scale, MAX_DRAWN_ROTATION / turn) if turn > 0 else scale
 
     @classmethod
     def from_dataset(cls, ds) -> "BodyShapes | None":
