@@ -221,3 +221,17 @@ def test_label_matches_the_motion_without_body_numbers():
     assert not label_matches("car yaw", "car 4 lateral+bogie 1 yaw")
     assert label_matches("aperiodic", "car 13 lateral (aperiodic)")
     assert generic_label("car yaw (4 cars in 2–13)+rodal 14 lateral") == "car yaw+rodal lateral"
+
+
+def test_cooperrider_mode_unstable_above_its_critical_speed_is_hunting():
+    """Just above the Cooperrider car's linear critical speed (108.4 m/s) the unstable
+    oscillatory mode (4.7 Hz) is its bogies' hunting: most of its energy is the bogie frames'
+    roll and lateral motion (roll 58 %, lateral 30 %), not their yaw, but its wheelsets roll
+    kinematically — the label follows the kinematics, not the largest energy share."""
+    res = raildyn.modes(raildyn.load(EXAMPLES / "cooperrider_car.toml"), 109.0)
+    unstable = [i for i in range(len(res.eigenvalues))
+                if res.eigenvalues[i].real > 0 and res.frequencies[i] > 1.0
+                and res.eigenvalues[i].imag > 0 and "pitch" not in res.labels[i]]
+    assert len(unstable) == 1
+    lab = res.labels[unstable[0]]
+    assert lab.startswith("wheelset hunting (wheelsets"), lab

@@ -17,8 +17,9 @@ motion of one body kind, the bodies that carry it, and a second motion when it h
     car pitch (cars 1, 2, 13)     a few bodies apart
     car yaw (4 cars in 2–13)      spread thinly over a range
     car lateral (cars 1–6, power car 1)   bodies of one kind with different names
-    wheelset 2 hunting            an oscillatory mode of the running gear's lateral plane in
-                                  which a solid wheelset rolls kinematically (ẏ ≈ V ψ)
+    wheelset 2 hunting            an oscillatory mode of the running gear's lateral plane
+                                  (lateral, roll, yaw) in which a solid wheelset rolls
+                                  kinematically (ẏ ≈ V ψ)
 
 The bodies named are the fewest that hold ``PARTICIPATION_FRACTION`` of the motion's energy
 (and those with as large a share as they).
@@ -38,8 +39,10 @@ __all__ = ["body_energy_fractions", "topology_labels", "describe", "label_matche
 #: The bodies a label names hold at least this share of the energy of their motion.
 PARTICIPATION_FRACTION = 0.75
 #: A hunting mode has at least this share of its kinetic energy in the running gear's lateral
-#: and yaw motions (wheelsets, rodals, bogie frames).
+#: plane (wheelsets, rodals, bogie frames: lateral, roll and yaw; a bogie frame rolls with its
+#: lateral motion on the primary suspension).
 HUNTING_ENERGY = 0.5
+LATERAL_PLANE = ("lateral", "roll", "yaw")
 #: ... and its most active solid wheelset's yaw is within this phase [rad] of the kinematic
 #: motion ψ = (s/V) y (30°) when the speed is not known…
 KINEMATIC_PHASE = np.pi / 6
@@ -207,7 +210,7 @@ def topology_labels(model, eigenvalues: np.ndarray, shapes: np.ndarray,
     for g, rows in enumerate(groups.values()):
         G[g, rows] = 1.0
     totals_all = G @ fractions
-    planar = np.array([kind_of[b] in RUNNING_GEAR_KINDS and m in ("lateral", "yaw")
+    planar = np.array([kind_of[b] in RUNNING_GEAR_KINDS and m in LATERAL_PLANE
                        for b, m in keys], float)
     gear_all = planar @ fractions if len(keys) else np.zeros(len(eigenvalues))
     solid = sorted(_solid_wheelsets(model))
@@ -270,8 +273,8 @@ def _hunting(red, per_body: dict[str, float], shape, s, speed) -> list[str] | No
     """The solid wheelsets that hunt in this mode (largest lateral + yaw energy first), or
     None; ``per_body``: each solid wheelset's lateral + yaw share of the energy.
 
-    A hunting mode lives in the running gear's lateral plane (its lateral and yaw hold at least
-    ``HUNTING_ENERGY`` of the kinetic energy: checked by the caller) and its wheelsets roll
+    A hunting mode lives in the running gear's lateral plane (its lateral, roll and yaw hold at
+    least ``HUNTING_ENERGY`` of the kinetic energy: checked by the caller) and its wheelsets roll
     kinematically: with no lateral creepage, ẏ = V ψ (Klingel, thesis Annex A), so in a mode
     x e^(st) the yaw is ψ = (s / V) y — its phase leads the lateral displacement's by arg(s).
     The wheelset with the most lateral + yaw energy must meet that: |s y − V ψ| ≤
