@@ -149,7 +149,9 @@ def draw_bodies(ax, bodies, i: int, view: str, scale: float) -> None:
     ax.set_ylabel("y, left [m]" if view == "plan" else "z, above the rail [m]", fontsize=7)
     ax.tick_params(labelsize=6)
     handles = [h for h in ax.get_lines() if h.get_label() in kinds]
-    ax.legend(handles=handles, fontsize=6, loc="upper left", framealpha=0.6)
+    # outside the axes: inside, it hides the bodies at the rear end
+    ax.legend(handles=handles, fontsize=6, loc="upper left", bbox_to_anchor=(1.0, 1.0),
+              framealpha=0.6, borderaxespad=0.2)
 
 
 def _scale(values: np.ndarray, span: float) -> float:
