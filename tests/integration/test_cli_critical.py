@@ -37,3 +37,22 @@ def test_ramp_text_and_errors():
     p = _cli("critical-speed", str(RIG), "--method", "ramp", "--speeds", "100:125:1",
              "--contact", "joly", "--creep-law", "fastsim")
     assert p.returncode != 0 and "creep_law" in p.stderr
+
+
+def test_consist_bifurcation_json_and_files(tmp_path):
+    """A consist file (the Cooperrider car, topology kernel) at 40 and 58 m/s: at 58 m/s,
+    above its nonlinear critical speed, the large disturbance keeps the flange-bounded
+    hunting cycle (2–4 mm) and the small one stays below 1 mm; at 40 m/s both end on the
+    sub-millimetre oscillation of raildyn's table near the centre; the linear reference is
+    the linear model's 108.4 m/s (docs/findings.md, "Cooperrider car")."""
+    p = _cli("critical-speed", str(ROOT / "examples" / "cooperrider_car.toml"), "--method",
+             "bifurcation", "--speeds", "40:58:18", "--t-end", "6", "--workers", "1", "--json",
+             "--out", str(tmp_path))
+    assert p.returncode == 0, p.stderr
+    d = json.loads(p.stdout)
+    assert d["kind"] == "train" and d["speeds"] == [40.0, 58.0]
+    assert abs(d["linear_critical_speed"] - 108.4) < 0.1
+    assert 2e-3 < d["amplitude_large"][1] < 4e-3 and d["sustained_large"][1]
+    assert d["amplitude_small"][1] < 1e-3
+    assert max(d["amplitude_small"][0], d["amplitude_large"][0]) < 1e-3
+    assert (tmp_path / "critical_speed_bifurcation.png").stat().st_size > 1000
