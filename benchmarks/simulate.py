@@ -20,6 +20,12 @@
   straight (the 56-rodal train is 723 m long), started with a 2 mm lateral displacement of
   every coupling and rodal, and the log-log slope (target ≤ 1.3).
 
+* ``power_heads``: the 13-car set between two power cars (examples/talgo_like_13_power_heads.toml,
+  the topology kernel) on ``examples/curve_R1500.toml`` (initial straight lengthened to hold
+  the consist, :func:`raildyn.demo.curve_for`) at a_nc = 1.2 m/s² over the first ``DEMO_T`` s:
+  simulated seconds per wall second (issue vehicle-topology: target ≥ 30, aim ≥ 100), best of
+  ``DEMO_REPEATS``, next to the free set's ``demo`` figure measured in the same process.
+
 ``run(quick=True)`` (``benchmarks/run.py simulate --quick``) runs short segments of each, for CI.
 """
 
@@ -60,6 +66,21 @@ def _demo(t_end=DEMO_T, repeats=DEMO_REPEATS):
                              load_track(EX / "curve_R1500.toml"), sim.speed)
     stats = integrate(system, static_equilibrium(system, 0.0), t_end)["solver_stats"]
     return sim, walls, stats
+
+
+def _power_heads(t_end=DEMO_T, repeats=DEMO_REPEATS):
+    """The power-head set's curve run ``repeats`` times; (last Simulation, wall times [s])."""
+    from raildyn.demo import curve_for
+    from raildyn.simulation import simulate
+    from raildyn.spec.vehicles import load
+    consist = load(EX / "talgo_like_13_power_heads.toml")
+    track = curve_for(consist)
+    simulate(consist, track, alat=1.2, t_end=0.1)             # compile / load the caches
+    walls = []
+    for _ in range(repeats):
+        sim = simulate(consist, track, alat=1.2, t_end=t_end)
+        walls.append(sim.wall_s)
+    return sim, walls
 
 
 def _baseline(speed, t_end=BASELINE_T):
@@ -186,11 +207,13 @@ def run(quick: bool = False) -> dict:
         base_rate, nfev = _baseline(sim.speed, 0.01)
         scaling, slope = _scaling((7, 14), 0.2)
         irr_sim, irr_info = _irregular(60.0)
+        ph_sim, ph_walls = _power_heads(0.5, 1)
     else:
         sim, walls, stats = _demo()
         base_rate, nfev = _baseline(sim.speed)
         scaling, slope = _scaling()
         irr_sim, irr_info = _irregular()
+        ph_sim, ph_walls = _power_heads()
     rate = sim.simulated_s / min(walls)
     return {
         "quick": quick,
@@ -213,6 +236,11 @@ def run(quick: bool = False) -> dict:
         "irregular_simulated_s_per_wall_s": irr_sim.simulated_s / irr_sim.wall_s,
         "irregular_solver_stats": irr_sim.dataset.attrs["integrator_stats"],
         **{f"irregular_{k}": v for k, v in irr_info.items()},
+        "power_heads_status": ph_sim.status,
+        "power_heads_simulated_s": ph_sim.simulated_s,
+        "power_heads_wall_s_all_repeats": ph_walls,
+        "power_heads_simulated_s_per_wall_s": ph_sim.simulated_s / min(ph_walls),
+        "power_heads_integrator_backend": ph_sim.dataset.attrs["integrator_backend"],
     }
 
 

@@ -1,9 +1,13 @@
 """``make demo``: the main jobs on the shipped examples, with their outputs in ``out/demo``.
 
-1. modes of the 13-car Talgo-type example at 50 m/s and its stability from 10 to 150 m/s;
+1. modes at 50 m/s and stability from 10 to 150 m/s of the 13-car Talgo-type set between two
+   power cars (examples/talgo_like_13_power_heads.toml), with one line comparing its
+   stability with the free-ended set's (examples/talgo_like_13.toml);
 2. the solid-wheelset rig (validation case);
 3. S1002/UIC60 1:40 contact geometry and equivalent conicity;
-4. the nonlinear run of the 13-car set through the R 1500 m curve at a_nc = 1.2 m/s²;
+4. the nonlinear run of the set between power cars through the R 1500 m curve at
+   a_nc = 1.2 m/s² (examples/curve_R1500.toml, its initial straight lengthened to hold the
+   211 m consist);
 5. the inter-car yaw study (kψ × dψ, 25 cases, in parallel);
 6. the design optimisation of the 13-car set with restrained ends (examples/optimise_13_car.toml);
 7. the ride comfort of the optimised design from its linear response to B176 high-level track;
@@ -34,12 +38,27 @@ def _done(t0: float) -> None:
     print(f"({time.perf_counter() - t0:.1f} s)", flush=True)
 
 
+def curve_for(consist, margin: float = 20.0):
+    """examples/curve_R1500.toml with its initial straight (200 m, for the 13-car set) made
+    long enough to hold ``consist`` with ``margin`` [m] to spare (a run starts on the initial
+    straight, thesis §5.5.2); the rest of the circuit unchanged."""
+    from raildyn.spec.schema import read_toml
+    from raildyn.track.spec import parse_track
+    raw = read_toml(EXAMPLES / "curve_R1500.toml")
+    need = max(consist.station_x) + margin
+    first = raw["segments"][0]
+    if first["length"] < need:
+        raw["segments"][0] = {**first, "length": float(round(need))}
+    return parse_track(raw, source=str(EXAMPLES / "curve_R1500.toml"))
+
+
 def main(out: Path = ROOT / "out" / "demo") -> int:
     out.mkdir(parents=True, exist_ok=True)
     train = raildyn.load(EXAMPLES / "talgo_like_13.toml")
+    heads = raildyn.load(EXAMPLES / "talgo_like_13_power_heads.toml")
 
-    t0 = _step("Modes of the 13-car set at 50 m/s")
-    m = raildyn.modes(train, 50.0)
+    t0 = _step("Modes of the 13-car set between two power cars at 50 m/s")
+    m = raildyn.modes(heads, 50.0)
     print(m.table())
     from raildyn.plotting.modal import save_modal_figures, save_stability_figures
     m.to_netcdf(out / "modes.nc")
@@ -47,12 +66,14 @@ def main(out: Path = ROOT / "out" / "demo") -> int:
         print(f"wrote {p}")
     _done(t0)
 
-    t0 = _step("Stability of the 13-car set, 10-150 m/s")
-    s = raildyn.stability(train, "10:150:1")
+    t0 = _step("Stability of the 13-car set between two power cars, 10-150 m/s")
+    s = raildyn.stability(heads, "10:150:1")
     print(s.table())
     s.to_netcdf(out / "stability.nc")
     for p in save_stability_figures(s, out):
         print(f"wrote {p}")
+    free = raildyn.stability(train, "10:150:1")
+    print(f"stability, between power cars: {s.message()} | free-ended set: {free.message()}")
     _done(t0)
 
     t0 = _step("Solid wheelset rig (validation case), 5-150 m/s")
@@ -86,9 +107,13 @@ def main(out: Path = ROOT / "out" / "demo") -> int:
         print(f"wrote {p}")
     _done(t0)
 
-    t0 = _step("Nonlinear run: 13-car set through the R 1500 m curve at a_nc = 1.2 m/s^2")
-    sim = raildyn.simulate(train, EXAMPLES / "curve_R1500.toml", alat=1.2,
-                           progress=sys.stderr.isatty())
+    t0 = _step("Nonlinear run: the set between power cars through the R 1500 m curve at "
+               "a_nc = 1.2 m/s^2")
+    curve = curve_for(heads)
+    print(f"examples/curve_R1500.toml with its initial straight {curve.segments[0].length:g} m "
+          f"long (200 m in the file) to hold the {max(heads.station_x):.0f} m between the "
+          "consist's end running gears")
+    sim = raildyn.simulate(heads, curve, alat=1.2, progress=sys.stderr.isatty())
     print(sim.table())
     (out / "sim").mkdir(exist_ok=True)
     sim.to_netcdf(out / "sim" / "simulation.nc")
@@ -159,8 +184,8 @@ def main(out: Path = ROOT / "out" / "demo") -> int:
     from raildyn.report import write_report
     report = write_report([out, out / "critical", out / "sim", out / "study", out / "assess"],
                           out / "report.html",
-                          train=EXAMPLES / "talgo_like_13.toml",
-                          title="raildyn demo: Talgo-like 13-car set")
+                          train=EXAMPLES / "talgo_like_13_power_heads.toml",
+                          title="raildyn demo: Talgo-like 13-car set between power cars")
     _done(t0)
 
     print(f"\nResults are in {out}\nReport: {report}")

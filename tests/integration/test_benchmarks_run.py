@@ -33,6 +33,10 @@ def test_simulation_benchmark_runs_and_reports_its_keys():
     assert row["irregular_status"] == "completed"
     assert row["irregular_simulated_s"] == 2.0 and row["irregular_simulated_s_per_wall_s"] > 0
     assert row["irregular_irregular_rms_m"]["alignment"] > 0
+    # the set between power cars on the topology kernel (0.5 s in the quick mode)
+    assert row["power_heads_status"] == "completed"
+    assert row["power_heads_simulated_s"] == 0.5
+    assert row["power_heads_simulated_s_per_wall_s"] > 0
 
 
 def test_optimise_benchmark_runs_and_reports_its_costs():

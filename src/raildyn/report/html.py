@@ -154,7 +154,7 @@ def _units() -> dict[tuple[str, str], tuple[str, str]]:
 
 
 def _train_section(path: Path) -> str:
-    from ..spec.train import load
+    from ..spec.vehicles import load        # any description: consist, Talgo set, rig
     desc = load(path)
     units = _units()
     rows = []
