@@ -177,8 +177,9 @@ class Simulation:
                  f"{'quantity':<28}{'max':>12}  {'limit':>10}  where / when"]
         for k, v in s["where"].items():
             where = ", ".join(f"{kk} {v[kk]}" for kk in ("car", "rodal", "wheel") if kk in v)
-            if "body" in v:
-                where += f" ({v['body']})"
+            if "body" in v:                 # a consist: name the body instead
+                where = ", ".join([v["body"]] + ([f"wheel {v['wheel']}"] if "wheel" in v
+                                                  else []))
             lim = f"{v['limit']:10.4g}" if "limit" in v else " " * 10
             lines.append(f"{k:<28}{v['value']:12.4g}  {lim}  {where} at "
                          f"{v['distance_m']:.1f} m, {v['time_s']:.2f} s")
