@@ -8,7 +8,9 @@ a_nc = 1.2 m/s² (the demo's speed), from the static equilibrium on the initial 
   CVODE backend (compiled callbacks, coloured Jacobian);
 * ``talgo-sksundae``: the same kernel through scikit-sundae's Python callbacks;
 * ``topology``: the topology kernel (:class:`raildyn.simulation.topology_system.
-  TopologySystem`, the same set built as a topology) through scikit-sundae.
+  TopologySystem`, the same set built as a topology) with the direct CVODE backend
+  (:mod:`raildyn.simulation.topology_direct`);
+* ``topology-sksundae``: the topology kernel through scikit-sundae.
 
 Reported: simulated seconds per wall second of each (best of ``REPEATS``; compilation is done
 by a first short run and not counted) and the ratio topology / talgo in the same process.
@@ -39,7 +41,9 @@ def run(quick: bool = False):
                "talgo-sksundae": (NonlinearSystem(train, track, speed),
                                   dict(backend="sksundae")),
                "topology": (TopologySystem(assemble_talgo(train), track, speed),
-                            dict(backend="sksundae"))}
+                            dict(backend="direct")),
+               "topology-sksundae": (TopologySystem(assemble_talgo(train), track, speed),
+                                     dict(backend="sksundae"))}
     row = {"name": "topology", "speed": speed, "t_end": t_end}
     for name, (system, kw) in systems.items():
         x0 = static_equilibrium(system, 0.0)
@@ -54,6 +58,6 @@ def run(quick: bool = False):
         row[f"{name}_sim_s_per_wall_s"] = best
     row["ratio_topology_over_talgo"] = row["topology_sim_s_per_wall_s"] / row[
         "talgo_sim_s_per_wall_s"]
-    row["ratio_topology_over_talgo_sksundae"] = row["topology_sim_s_per_wall_s"] / row[
+    row["ratio_sksundae_topology_over_talgo"] = row["topology-sksundae_sim_s_per_wall_s"] / row[
         "talgo-sksundae_sim_s_per_wall_s"]
     return row

@@ -26,7 +26,7 @@ from raildyn.simulation import topology_kernel as tk
 from raildyn.simulation.integrate import integrate
 from raildyn.simulation.topology_system import TopologySystem
 from raildyn.spec.train import ModelOptions, NonlinearData, parse
-from raildyn.track.spec import parse_track
+from raildyn.track.spec import load_track, parse_track
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 V = 30.0
@@ -343,3 +343,21 @@ def test_refusals_name_the_option():
     with pytest.raises(InputError, match="reduction"):
         TopologySystem(dataclasses.replace(assemble(talgo_train()), reduction=None),
                        straight_track(), V)
+
+
+def test_direct_cvode_backend_gives_the_scikit_sundae_run():
+    """The direct CVODE backend (compiled callbacks on the kernel's structure,
+    raildyn.simulation.topology_direct) and scikit-sundae's Python path integrate the same
+    system to the same states within the tolerances (the bogie car entering the R1500
+    transition at 40 m/s, 2 s); the direct run reports CVODE's counters."""
+    track = load_track(EXAMPLES / "curve_R1500.toml")
+    system = TopologySystem(bogie_car(), track, 40.0, rear_position=170.0)
+    x0 = static_equilibrium(system, 0.0)
+    a = integrate(system, x0, 2.0, backend="direct")
+    b = integrate(system, x0, 2.0, backend="sksundae")
+    assert a["backend"] == "cvode-direct" and a["solver_stats"]["steps"] > 10
+    assert a["status"] == b["status"] == "completed"
+    u_a, u_b = a["rodal"][:, :, 4], b["rodal"][:, :, 4]
+    assert np.max(np.abs(u_a)) > 1e-3                      # it moved: into the transition
+    assert np.max(np.abs(u_a - u_b)) < 2e-5
+    np.testing.assert_allclose(a["wheel"][:, :, :, 0], b["wheel"][:, :, :, 0], rtol=1e-3)

@@ -402,7 +402,9 @@ class DirectCVODE:
         if lib is None:
             raise RuntimeError(f"direct CVODE is not available: {why}")
         self._lib = lib
-        rhs, jac = _callbacks()
+        # a system with its own compiled callbacks (raildyn.simulation.topology_system)
+        own = getattr(system, "direct_callbacks", None)
+        rhs, jac = own() if own is not None else _callbacks()
         self._keep = []
         n = system.n_states
         hb = system.half_band
@@ -434,7 +436,8 @@ class DirectCVODE:
             self._flag(lib.CVodeSetLinearSolver(mem, self._LS, self._A),
                        "CVodeSetLinearSolver")
             self._flag(lib.CVodeSetJacFn(mem, jac.address), "CVodeSetJacFn")
-            d = _descriptor(system, self._keep)
+            d = (system.direct_descriptor(self._keep) if own is not None
+                 else _descriptor(system, self._keep))
             d[_H_JMAT] = self._A
             d[_H_JDATA] = lib.SUNBandMatrix_Data(self._A)
             d[_H_LDIM] = lib.SUNBandMatrix_LDim(self._A)

@@ -403,7 +403,7 @@ def _use_direct(system, backend, jacobian):
         return False
     from .cvode_direct import available
     ok, why = available()
-    if not isinstance(system, NonlinearSystem):
+    if not (isinstance(system, NonlinearSystem) or hasattr(system, "direct_callbacks")):
         ok, why = False, f"it runs the train kernel only, not a {type(system).__name__}"
     elif jacobian != "coloured":
         ok, why = False, "it uses the coloured Jacobian only"

@@ -207,6 +207,9 @@ LAYOUT = (
     ("w_dT", "(n_ct, 2) dT/dN of the last call"),
     ("diag_w", "(n_ct, 2, 12) wheel diagnostics (DIAG_WHEEL)"),
     ("diag_r", "(n_ct, 5) contact-body diagnostics (DIAG_BODY)"),
+    ("jac_typ", "typical size of each state for the difference steps [m, rad, m/s, rad/s]"),
+    ("w_jf0", "Jacobian scratch: ẋ at the point"), ("w_jf1", "Jacobian scratch: perturbed ẋ"),
+    ("w_jxp", "Jacobian scratch: perturbed state"),
 )
 
 KernelData = namedtuple("KernelData", [name for name, _ in LAYOUT])
@@ -719,18 +722,27 @@ def rhs(t, x, D, xdot, want_diag, static):
 
 
 @numba.njit(cache=True)
-def jacobian(t, x, D, J, f0, f1, xp, typ):
-    """∂ẋ/∂x at (t, x) into the full matrix ``J`` by forward differences (steps
-    1.5e-8 · max(|x_c|, typ_c)), one compiled call; ``f0``, ``f1``, ``xp`` scratch."""
+def jacobian(t, x, D, J, band_offset):
+    """∂ẋ/∂x at (t, x) by forward differences (steps 1.5e-8 · max(|x_c|, typ_c)), one compiled
+    call. ``band_offset`` < 0: ``J`` is the full matrix, entry (r, c) at ``J[r, c]``;
+    ``band_offset`` = s ≥ 0: SUNDIALS' band storage seen as an (n, ldim) array, entry (r, c)
+    at ``J[c, s + r − c]`` (the band must hold the whole matrix: half bandwidth n − 1)."""
     n = x.shape[0]
+    f0 = D.w_jf0
+    f1 = D.w_jf1
+    xp = D.w_jxp
     rhs(t, x, D, f0, 0, False)
     for i in range(n):
         xp[i] = x[i]
     for c in range(n):
-        h = 1.5e-8 * max(abs(x[c]), typ[c])
+        h = 1.5e-8 * max(abs(x[c]), D.jac_typ[c])
         xp[c] = x[c] + h
         rhs(t, xp, D, f1, 0, False)
         inv = 1.0 / (xp[c] - x[c])
-        for r in range(n):
-            J[r, c] = (f1[r] - f0[r]) * inv
+        if band_offset < 0:
+            for r in range(n):
+                J[r, c] = (f1[r] - f0[r]) * inv
+        else:
+            for r in range(n):
+                J[c, band_offset + r - c] = (f1[r] - f0[r]) * inv
         xp[c] = x[c]

@@ -377,6 +377,8 @@ class TopologySystem:
             x_ptr[i + 1] = x_ptr[i] + len(r)
         x_idx = np.array([e[0] for r in X_rows for e in r], dtype=np.int64)
         x_val = np.array([e[1] for r in X_rows for e in r], dtype=float)
+        typ = np.full(self.n_states, 1e-3)      # difference steps' scale [m, rad]
+        typ[pos_v] = 1e-2                       # [m/s, rad/s]
         max_local = max([el_row[i + 1] - el_row[i] for i in range(n_el)] + [1])
         E_young = nlp.young_modulus
         f = dict(
@@ -434,15 +436,13 @@ class TopologySystem:
             w_ct=np.zeros((max(n_ct, 1), 8)), w_gval=np.zeros(19), w_gder=np.zeros(19),
             w_wk=np.zeros(32), w_N=np.zeros((max(n_ct, 1), 2)),
             w_dT=np.zeros((max(n_ct, 1), 2)), diag_w=np.zeros((max(n_ct, 1), 2, 12)),
-            diag_r=np.zeros((max(n_ct, 1), 5)))
+            diag_r=np.zeros((max(n_ct, 1), 5)), jac_typ=typ,
+            w_jf0=np.zeros(self.n_states), w_jf1=np.zeros(self.n_states),
+            w_jxp=np.zeros(self.n_states))
         missing = set(tk.KernelData._fields) ^ set(f)
         assert not missing, missing
         self.data = tk.KernelData(**f)
         self._kd = tk.kernel_struct(self.data)
-        self._jw = (np.zeros(self.n_states), np.zeros(self.n_states), np.zeros(self.n_states))
-        typ = np.full(self.n_states, 1e-3)
-        typ[pos_v] = 1e-2
-        self._typ = typ
         self.stop_events = (
             StopEvent("contact", _contact_stop, "table range, divergence, Nadal, lift-off, "
                       "ΔQ/Q, Prud'homme of every contact body (raildyn.simulation.integrate)"),
@@ -489,9 +489,18 @@ class TopologySystem:
     def jac(self, t, x, xdot, J):
         """∂ẋ/∂x at (t, x) into ``J`` (CVODE ``jacfn`` signature; full matrix, forward
         differences in one compiled call)."""
-        f0, f1, xp = self._jw
-        tk.jacobian(float(t), np.ascontiguousarray(x, dtype=float), self._kd, J, f0, f1, xp,
-                    self._typ)
+        tk.jacobian(float(t), np.ascontiguousarray(x, dtype=float), self._kd, J, -1)
+
+    def direct_callbacks(self):
+        """(rhs, jac) cfuncs of the direct CVODE backend (:mod:`.topology_direct`)."""
+        import numba
+        from .topology_direct import callbacks
+        return callbacks(numba.typeof(self._kd))
+
+    def direct_descriptor(self, keep):
+        """The descriptor the direct CVODE callbacks read (:mod:`.topology_direct`)."""
+        from .topology_direct import descriptor
+        return descriptor(self, keep)
 
     def static_residual(self, t, qs):
         """Generalised forces at zero velocity and internal-state rates, for q and s in ``qs``."""
