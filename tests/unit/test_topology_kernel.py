@@ -264,9 +264,11 @@ def _linearisation_error(model, **kw):
     x0 = static_equilibrium(system, 0.0)
     J = central_jacobian(system, 0.0, x0)
     A = state_matrix(model, V)
-    Jc = np.zeros_like(J)
+    Jc = np.full_like(J, np.nan)                 # the system fills its band only
     system.jac(0.0, x0, None, Jc)
-    return system, x0, J, A, Jc
+    a = system.arrays
+    order = np.concatenate([a["pos_q"], a["pos_v"], a["pos_s"][:system.n_internal]])
+    return system, x0, J[np.ix_(order, order)], A, Jc[np.ix_(order, order)]
 
 
 @pytest.mark.parametrize("which", ["talgo", "bogie car"])
@@ -275,13 +277,15 @@ def test_linearisation_on_straight_track_is_the_linear_model(which):
     side at the static equilibrium equals the linear state matrix A(V) of the same model
     (central differences, h = 1e-7): the Talgo set (restrained ends) and a conventional car on
     two bogies with solid wheelsets, series yaw and lateral dampers. The system's own forward
-    -difference Jacobian agrees too."""
+    -difference Jacobian (coloured, within its band) agrees too."""
     model = assemble_talgo(talgo_train()) if which == "talgo" else bogie_car()
     system, x0, J, A, Jc = _linearisation_error(model)
     assert J.shape == A.shape
     err = np.abs(J - A)
     assert np.max(err) < 1e-6 * np.max(np.abs(A))
-    assert np.max(np.abs(Jc - J)) < 1e-5 * np.max(np.abs(A))
+    band = ~np.isnan(Jc)
+    assert band.sum() >= 0.3 * band.size and np.all(np.diag(band))
+    assert np.max(np.abs(Jc - J)[band]) < 1e-5 * np.max(np.abs(A))
     if which == "bogie car":
         # the test can fail: the creep damping and the series dampers are in A
         assert system.n_internal == 6

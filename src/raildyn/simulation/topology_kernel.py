@@ -210,6 +210,16 @@ LAYOUT = (
     ("jac_typ", "typical size of each state for the difference steps [m, rad, m/s, rad/s]"),
     ("w_jf0", "Jacobian scratch: ẋ at the point"), ("w_jf1", "Jacobian scratch: perturbed ẋ"),
     ("w_jxp", "Jacobian scratch: perturbed state"),
+    ("half_band", "half bandwidth of the Jacobian kept (states)"),
+    ("st_kind", "kind of each state: 0 position, 1 velocity, 2 internal"),
+    ("st_index", "coordinate or internal-state number of each state"),
+    ("col_ptr", "pointers of the states of each colour of the Jacobian (n_colours + 1)"),
+    ("col_idx", "states of each colour"),
+    ("pat_ptr", "pointers of each state's force rows (n_states + 1)"),
+    ("pat_idx", "force rows (Q 0 … nq − 1, then the internal-state rates) each state reaches"),
+    ("w_Q0", "Jacobian: Q at the point"), ("w_S0", "Jacobian: internal rates at the point"),
+    ("w_a0", "Jacobian: accelerations at the point"), ("w_vec", "Jacobian: ∂Q/∂x_c"),
+    ("w_dm", "Jacobian: ∂m_var/∂u of each contact body"),
 )
 
 KernelData = namedtuple("KernelData", [name for name, _ in LAYOUT])
@@ -721,28 +731,102 @@ def rhs(t, x, D, xdot, want_diag, static):
     return nlift
 
 
+@numba.njit(cache=True, inline="always")
+def _jset(J, r, c, value, band_offset):
+    """Entry (r, c) of a full Jacobian (``band_offset`` < 0) or of SUNDIALS' band storage
+    seen as an (n, ldim) array (entry at ``J[c, band_offset + r − c]``)."""
+    if band_offset < 0:
+        J[r, c] = value
+    else:
+        J[c, band_offset + r - c] = value
+
+
 @numba.njit(cache=True)
 def jacobian(t, x, D, J, band_offset):
-    """∂ẋ/∂x at (t, x) by forward differences (steps 1.5e-8 · max(|x_c|, typ_c)), one compiled
-    call. ``band_offset`` < 0: ``J`` is the full matrix, entry (r, c) at ``J[r, c]``;
-    ``band_offset`` = s ≥ 0: SUNDIALS' band storage seen as an (n, ldim) array, entry (r, c)
-    at ``J[c, s + r − c]`` (the band must hold the whole matrix: half bandwidth n − 1)."""
+    """∂ẋ/∂x at (t, x), the entries within ``D.half_band`` of the diagonal, into ``J`` (full
+    matrix for ``band_offset`` < 0, else SUNDIALS' band storage with stored upper bandwidth
+    ``band_offset``; the rest is left untouched).
+
+    Coloured forward differences (steps 1.5e-8 · max(|x_c|, typ_c)): the generalised forces
+    and internal-state rates reach only the force rows ``pat_idx`` of each state (its
+    elements' and bodies' coordinates), so the states of one colour (``col_idx``, no force
+    row in common) are perturbed together in one force evaluation. The acceleration rows are
+    M⁻¹ (∂Q/∂x_c − ∂M/∂x_c a) with the banded Cholesky factor of M at x (∂M/∂u: the contact
+    bodies' m_var), the position rows the identity on the velocities."""
     n = x.shape[0]
-    f0 = D.w_jf0
-    f1 = D.w_jf1
+    nq = D.nq
+    ns = D.ns
+    hb = D.half_band
+    _forces(t, x, D, False, 0, D.w_jf0)
+    for i in range(nq):
+        D.w_Q0[i] = D.w_Q[i]
+    for i in range(ns):
+        D.w_S0[i] = D.w_sdot[i]
+    for c in range(D.n_ct):
+        ct = D.w_ct[c]
+        bi = D.ct_body[c]
+        D.w_dm[c] = 2.0 * (D.body_mass[bi] * ct[2] * ct[3] + D.body_inertia[bi, 0] * ct[4] * ct[5])
+    _accelerations(D)                  # the factor stays in w_B (_forces leaves it alone)
+    for i in range(nq):
+        D.w_a0[D.perm[i]] = D.w_acc[i]
+    for c in range(n):
+        r0 = c - hb if c - hb > 0 else 0
+        r1 = c + hb + 1 if c + hb + 1 < n else n
+        for r in range(r0, r1):
+            _jset(J, r, c, 0.0, band_offset)
+    for i in range(nq):
+        _jset(J, D.pos_q[i], D.pos_v[i], 1.0, band_offset)
     xp = D.w_jxp
-    rhs(t, x, D, f0, 0, False)
     for i in range(n):
         xp[i] = x[i]
-    for c in range(n):
-        h = 1.5e-8 * max(abs(x[c]), D.jac_typ[c])
-        xp[c] = x[c] + h
-        rhs(t, xp, D, f1, 0, False)
-        inv = 1.0 / (xp[c] - x[c])
-        if band_offset < 0:
-            for r in range(n):
-                J[r, c] = (f1[r] - f0[r]) * inv
-        else:
-            for r in range(n):
-                J[c, band_offset + r - c] = (f1[r] - f0[r]) * inv
-        xp[c] = x[c]
+    vec = D.w_vec
+    rhs_ = D.w_acc
+    for g in range(D.col_ptr.shape[0] - 1):
+        for k in range(D.col_ptr[g], D.col_ptr[g + 1]):
+            c = D.col_idx[k]
+            xp[c] = x[c] + 1.5e-8 * max(abs(x[c]), D.jac_typ[c])
+        _forces(t, xp, D, False, 0, D.w_jf1)
+        for k in range(D.col_ptr[g], D.col_ptr[g + 1]):
+            c = D.col_idx[k]
+            inv = 1.0 / (xp[c] - x[c])
+            for i in range(nq):
+                vec[i] = 0.0
+            some = False
+            for kk in range(D.pat_ptr[c], D.pat_ptr[c + 1]):
+                r = D.pat_idx[kk]
+                if r < nq:
+                    vec[r] = (D.w_Q[r] - D.w_Q0[r]) * inv
+                    some = True
+            if D.st_kind[c] == 0:
+                qi = D.st_index[c]
+                for ci in range(D.n_ct):
+                    iy = D.body_dof[D.ct_body[ci], 0]
+                    tq = 0.0
+                    ta = 0.0
+                    for kk in range(D.t_ptr[iy], D.t_ptr[iy + 1]):
+                        if D.t_idx[kk] == qi:
+                            tq = D.t_val[kk]
+                        ta += D.t_val[kk] * D.w_a0[D.t_idx[kk]]
+                    if tq != 0.0:
+                        cf = D.w_dm[ci] * tq * ta
+                        for kk in range(D.t_ptr[iy], D.t_ptr[iy + 1]):
+                            vec[D.t_idx[kk]] -= cf * D.t_val[kk]
+                        some = True
+            if some:
+                for i in range(nq):
+                    rhs_[i] = vec[D.perm[i]]
+                band_solve(D.w_B, D.bw, rhs_)
+                for i in range(nq):
+                    row = D.pos_v[D.perm[i]]
+                    if -hb <= row - c <= hb:
+                        _jset(J, row, c, rhs_[i], band_offset)
+            for kk in range(D.pat_ptr[c], D.pat_ptr[c + 1]):
+                r = D.pat_idx[kk]
+                if r >= nq:
+                    row = D.pos_s[r - nq]
+                    if -hb <= row - c <= hb:
+                        _jset(J, row, c, (D.w_sdot[r - nq] - D.w_S0[r - nq]) * inv,
+                              band_offset)
+        for k in range(D.col_ptr[g], D.col_ptr[g + 1]):
+            c = D.col_idx[k]
+            xp[c] = x[c]

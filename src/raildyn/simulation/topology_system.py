@@ -98,10 +98,22 @@ class TopologySystem:
         running gears when it has them, else ``body.kind == "wheelset"``.
     irregularities : None
         Not yet on this kernel (refused).
+    jacobian_band : int, optional
+        Half bandwidth (in states) of the Jacobian kept for CVODE's band solver; default twice
+        the reach of the forces in the state ordered along the train (the coupling through
+        M⁻¹ beyond it decays), at most n_states − 1 (the whole matrix).
+
+    Notes
+    -----
+    State vector: the coordinates ordered along the train (by the mean position of the body
+    degrees of freedom each moves), each followed by its rate, the internal states after the
+    coordinates of their element (``arrays["pos_q"]``, ``["pos_v"]``, ``["pos_s"]``), so that
+    the Jacobian is banded.
     """
 
     def __init__(self, model, track, speed, *, contact="table", creep_law=None,
-                 nonlinear=None, rear_position=0.0, solid=None, irregularities=None):
+                 nonlinear=None, rear_position=0.0, solid=None, irregularities=None,
+                 jacobian_band=None):
         from .system import CONTACT_MODELS, _law, contact_table_for, kernel_table
         red = getattr(model, "reduction", None)
         if red is None:
@@ -332,13 +344,13 @@ class TopologySystem:
         ka = al.kernel_arrays()
         self.rear_position = float(rear_position)
 
-        # --- state layout ----------------------------------------------------------------
+        # --- state layout along the train, the Jacobian's force pattern and colours --------
+        layout = self._layout(red, Tp, ct_names, bodies, body_list, L_rows, X_rows, el_row,
+                              el_law, jacobian_band)
+        pos_q, pos_v, pos_s, st_kind, st_index, col_ptr, col_idx, pat_ptr, pat_idx, hb = layout
         self.n_states = 2 * nq + ns
-        pos_q = np.arange(nq, dtype=np.int64)
-        pos_v = nq + np.arange(nq, dtype=np.int64)
-        pos_s = 2 * nq + np.arange(max(ns, 1), dtype=np.int64)
         self.arrays = dict(pos_q=pos_q, pos_v=pos_v, pos_s=pos_s)
-        self.half_band = self.n_states - 1
+        self.half_band = hb
         n_ct = len(ct_names)
         self.train = _Gears(n_ct)
         stations = [bodies[n].x for n in ct_names]
@@ -438,7 +450,10 @@ class TopologySystem:
             w_dT=np.zeros((max(n_ct, 1), 2)), diag_w=np.zeros((max(n_ct, 1), 2, 12)),
             diag_r=np.zeros((max(n_ct, 1), 5)), jac_typ=typ,
             w_jf0=np.zeros(self.n_states), w_jf1=np.zeros(self.n_states),
-            w_jxp=np.zeros(self.n_states))
+            w_jxp=np.zeros(self.n_states), half_band=int(hb), st_kind=st_kind,
+            st_index=st_index, col_ptr=col_ptr, col_idx=col_idx, pat_ptr=pat_ptr,
+            pat_idx=pat_idx, w_Q0=np.zeros(nq), w_S0=np.zeros(max(ns, 1)), w_a0=np.zeros(nq),
+            w_vec=np.zeros(nq), w_dm=np.zeros(max(n_ct, 1)))
         missing = set(tk.KernelData._fields) ^ set(f)
         assert not missing, missing
         self.data = tk.KernelData(**f)
@@ -450,6 +465,104 @@ class TopologySystem:
                       "× the divergence limit"))
 
     # -- construction helpers ------------------------------------------------------------
+    @staticmethod
+    def _layout(red, Tp, ct_names, bodies, body_list, L_rows, X_rows, el_row, el_law,
+                jacobian_band):
+        """State order along the train, force pattern of each state, colours, half band."""
+        nb, nq = Tp.shape
+        rows_of = {i: key for key, i in red.index.items()}
+        Teff = np.abs(Tp) > 0
+        for name in ct_names:       # z, roll of a contact body follow its lateral position
+            iy = red.index[(name, "y")]
+            for dd in ("z", "roll"):
+                Teff[red.index[(name, dd)]] = Teff[iy]
+        xb = np.array([bodies[rows_of[i][0]].x for i in range(nb)])
+        cnt = Teff.sum(axis=0)
+        xq = (Teff * xb[:, None]).sum(axis=0) / np.maximum(cnt, 1)
+        n_el = len(el_law)
+        law_of = {v: k for k, v in LAW_IDS.items()}
+        el_cols = []
+        for k in range(n_el):
+            rows = range(el_row[k], el_row[k + 1])
+            el_cols.append(sorted({e[0] for r in rows for e in L_rows[r]}
+                                  | {e[0] for r in rows for e in X_rows[r]}))
+        Pb = np.zeros((nb, nb), dtype=bool)
+        for cols in el_cols:
+            Pb[np.ix_(cols, cols)] = True
+        for b in body_list:
+            idx = [red.index[(b.name, d)] for d in b.dofs]
+            Pb[np.ix_(idx, idx)] = True
+        Ti = Teff.astype(float)
+        PQ = (Ti.T @ Pb.astype(float) @ Ti) > 0
+        el_q = [np.flatnonzero(Teff[cols].any(axis=0)) if cols else np.array([], int)
+                for cols in el_cols]
+        state_el = [k for k in range(n_el) for _ in range(LAW_STATES[law_of[el_law[k]]])]
+        ns = len(state_el)
+        items = [(float(xq[i]), 0, i) for i in range(nq)] + [
+            (float(xq[el_q[k]].mean()) if el_q[k].size else 0.0, 1, j)
+            for j, k in enumerate(state_el)]
+        items.sort()
+        pos_q = np.zeros(nq, dtype=np.int64)
+        pos_v = np.zeros(nq, dtype=np.int64)
+        pos_s = np.zeros(max(ns, 1), dtype=np.int64)
+        n = 2 * nq + ns
+        st_kind = np.zeros(n, dtype=np.int64)
+        st_index = np.zeros(n, dtype=np.int64)
+        p = 0
+        for _, kind, i in items:
+            if kind == 0:
+                pos_q[i], pos_v[i] = p, p + 1
+                st_kind[p], st_index[p] = 0, i
+                st_kind[p + 1], st_index[p + 1] = 1, i
+                p += 2
+            else:
+                pos_s[i] = p
+                st_kind[p], st_index[p] = 2, i
+                p += 1
+        # force rows (Q_0 … Q_nq−1, then the internal rates) reached by each state
+        s_of_q = [[] for _ in range(nq)]
+        for j, k in enumerate(state_el):
+            for i in el_q[k]:
+                s_of_q[i].append(nq + j)
+        pattern = []
+        for c in range(n):
+            i = st_index[c]
+            if st_kind[c] < 2:
+                pattern.append(sorted(list(np.flatnonzero(PQ[:, i])) + s_of_q[i]))
+            else:
+                pattern.append(sorted(list(el_q[state_el[i]]) + [nq + i]))
+        pat_ptr = np.zeros(n + 1, dtype=np.int64)
+        for c in range(n):
+            pat_ptr[c + 1] = pat_ptr[c] + len(pattern[c])
+        pat_idx = np.array([r for rows in pattern for r in rows], dtype=np.int64)
+        # greedy colouring: states with no force row in common share a colour
+        used = []
+        colour_of = np.zeros(n, dtype=np.int64)
+        for c in range(n):
+            rows = set(pattern[c])
+            for g, u in enumerate(used):
+                if not (u & rows):
+                    u |= rows
+                    colour_of[c] = g
+                    break
+            else:
+                used.append(set(rows))
+                colour_of[c] = len(used) - 1
+        order = np.argsort(colour_of, kind="stable")
+        col_ptr = np.searchsorted(colour_of[order], np.arange(len(used) + 1)).astype(np.int64)
+        col_idx = order.astype(np.int64)
+        row_state = np.concatenate([pos_v, pos_s[:ns]])
+        reach = max([abs(int(row_state[r]) - c) for c in range(n) for r in pattern[c]] + [1])
+        if jacobian_band is None:
+            hb = min(n - 1, 2 * reach)
+        else:
+            if not (isinstance(jacobian_band, (int, np.integer)) and jacobian_band >= 1):
+                raise InputError("jacobian_band", f"got {jacobian_band!r}; expected an "
+                                 "integer >= 1 (states on each side of the diagonal)")
+            hb = min(n - 1, int(jacobian_band))
+        return (pos_q, pos_v, pos_s, st_kind, st_index, col_ptr, col_idx, pat_ptr, pat_idx,
+                hb)
+
     @staticmethod
     def _constraint_matrix(topo, index):
         nb = len(index)
@@ -508,7 +621,8 @@ class TopologySystem:
         x = self.pack(qs[:nq], np.zeros(nq), qs[nq:])
         out = np.zeros(self.n_states)
         tk.rhs(float(t), x, self._kd, out, 0, True)
-        return np.concatenate([out[:nq], out[2 * nq:2 * nq + self.n_internal]])
+        a = self.arrays
+        return np.concatenate([out[a["pos_q"]], out[a["pos_s"][:self.n_internal]]])
 
     def diagnostics(self, t, x):
         """(ẋ, wheels (n, 2, 12), contact bodies (n, 5), lift-offs) at (t, x), the normal
@@ -531,18 +645,19 @@ class TopologySystem:
         return self.data.nq
 
     def pack(self, q, v, s=None):
-        nq = self.ndof
+        a = self.arrays
         x = np.zeros(self.n_states)
-        x[:nq] = q
-        x[nq:2 * nq] = v
+        x[a["pos_q"]] = q
+        x[a["pos_v"]] = v
         if self.n_internal and s is not None:
-            x[2 * nq:] = s
+            x[a["pos_s"][:self.n_internal]] = s
         return x
 
     def unpack(self, x):
         x = np.asarray(x)
-        nq = self.ndof
-        return x[..., :nq], x[..., nq:2 * nq], x[..., 2 * nq:2 * nq + self.n_internal]
+        a = self.arrays
+        return (x[..., a["pos_q"]], x[..., a["pos_v"]],
+                x[..., a["pos_s"][:self.n_internal]])
 
     def mass_matrix(self, q):
         """M(q) [kg…] in the model's coordinate order (for checks)."""
