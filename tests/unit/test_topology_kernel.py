@@ -365,3 +365,36 @@ def test_direct_cvode_backend_gives_the_scikit_sundae_run():
     assert np.max(np.abs(u_a)) > 1e-3                      # it moved: into the transition
     assert np.max(np.abs(u_a - u_b)) < 2e-5
     np.testing.assert_allclose(a["wheel"][:, :, :, 0], b["wheel"][:, :, :, 0], rtol=1e-3)
+
+
+def test_stop_events_are_declared_by_the_system():
+    """The integrator checks the events the system declares, in order: the default contact
+    and body-divergence events, and one added by the caller (here: a carbody lateral
+    displacement threshold) stops the run with its own kind and message."""
+    from raildyn.simulation.topology_system import StopEvent
+    system = TopologySystem(assemble_talgo(talgo_train()), straight_track(), V)
+    assert [e.name for e in system.stop_events] == ["contact", "body_divergence"]
+    x0 = static_equilibrium(system, 0.0)
+    q, v, s = system.unpack(x0)
+    v = v.copy()
+    v[system.model.coordinate_names.index("y3")] = 0.05        # a lateral kick at E_3
+    car = system.reduction.index[("car 2", "y")]
+
+    def car_moved(sys_, x, wheel, body, ev, state, dt, t):
+        y = sys_.body_dofs(x)[car]
+        return ("car_lateral", f"car 2 moved {y * 1e3:.2f} mm") if abs(y) > 5e-4 else None
+    system.stop_events = system.stop_events + (StopEvent("car lateral", car_moved),)
+    run = integrate(system, system.pack(q, v, s), 1.0, backend="sksundae")
+    assert run["status"] == "car_lateral" and "car 2 moved" in run["message"]
+    assert 0.0 < run["t"][-1] < 1.0
+    # the contact event names the contact body (a wheelset), not a Talgo rodal number
+    system = TopologySystem(bogie_car(), straight_track(), V)
+    x0 = static_equilibrium(system, 0.0)
+    q, v, s = system.unpack(x0)
+    v = v.copy()
+    v[system.model.coordinate_names.index("wheelset 1 y")] = 0.05
+    run = integrate(system, system.pack(q, v, s), 1.0, backend="sksundae",
+                    events=dict(divergence_limit=1e-4))
+    assert run["status"] == "divergence", run["message"]
+    assert "wheelset 1: lateral displacement" in run["message"]
+    assert "rodal" not in run["message"]

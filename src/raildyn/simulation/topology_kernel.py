@@ -100,6 +100,9 @@ DIAG_BODY = ("w", "theta", "psi", "a_nc", "u_contact")
 
 # contact-table columns (raildyn.simulation.nonlinear, kernel_table)
 _W, _TH, _GL, _RL, _EL, _CXL, _CYL, _W1, _TH1 = 0, 1, 3, 5, 7, 13, 15, 17, 18
+# the table columns a contact body keeps for its wheels (γ, r, e, curvatures; left, right)
+_KEEP = (_GL, _GL + 1, _RL, _RL + 1, _EL, _EL + 1, _CXL, _CXL + 1, _CYL, _CYL + 1)
+_NKEEP = 10
 
 LAYOUT = (
     # sizes
@@ -200,7 +203,8 @@ LAYOUT = (
     ("w_delta", "(n_pairs, 5) δ"), ("w_deltad", "δ̇"), ("w_deltadd", "δ̈"),
     ("w_ps", "track positions of the frame points"), ("w_ang", "(6, n_pts) frame angles"),
     ("w_d", "local deflections"), ("w_dd", "local rates"), ("w_f", "local forces"),
-    ("w_ct", "(n_ct, 8) contact geometry: u, u̇, Γw′, Γw″, Γθ′, Γθ″, w_ψ, m_var"),
+    ("w_ct", "(n_ct, 18) contact geometry: u, u̇, Γw′, Γw″, Γθ′, Γθ″, w_ψ, m_var, then the "
+             "table's γ, r, e, curvatures x and y of the left and right wheels"),
     ("w_gval", "table values"), ("w_gder", "table derivatives"),
     ("w_wk", "per-wheel contact scratch (32)"),
     ("w_N", "(n_ct, 2) normal forces of the last call"),
@@ -399,6 +403,9 @@ def _forces(t, x, D, static, want_diag, xdot):
         ct[6] = wpsi
         bi = D.ct_body[c]
         ct[7] = D.body_mass[bi] * w1 * w1 + D.body_inertia[bi, 0] * th1 * th1
+        if D.mode == 0:
+            for k in range(_NKEEP):
+                ct[8 + k] = D.w_gval[_KEEP[k]]
     F = D.w_F
     # bodies: frame loads, inertia of the offsets' accelerations, spinning wheels
     for bi in range(D.body_pt.shape[0]):
@@ -518,23 +525,21 @@ def _contact_forces(t, D, c, want_diag, xdot, static):
     Rw = mr * (w2 * ud * ud + w1 * uddc) - (F[iz] + Fr[iz])
     Rt = Ixr * (th2 * ud * ud + th1 * uddc) - (F[ir] + Fr[ir])
     wk = D.w_wk
-    gv = D.w_gval
-    if D.mode == 0:     # the table row of this body (the geometry pass ran over all of them)
-        _ppoly_into(gv, D.w_gder, D.tab_x0, D.tab_dx, D.tab_c, u)
     for wi in range(2):
         side = 1.0 if wi == 0 else -1.0
         o = 12 * wi
         if D.mode == 0:
-            gam = gv[_GL + wi]
-            rr = gv[_RL + wi]
-            ee = gv[_EL + wi]
+            # this body's table row, kept by the geometry pass (w_ct[c, 8:]: _KEEP columns)
+            gam = ct[8 + wi]
+            rr = ct[10 + wi]
+            ee = ct[12 + wi]
             omega = V / D.spin_radius if solid == 1 else V / rr
             xi, eta, sp = contact_creepages_nb(V, ud, psi, psid + azd, thd, gam, rr, ee, side,
                                                omega, wd, th)
             if solid == 0:
                 xi = 0.0
-            ha1, hb1, p01, dl1 = hertz_contact_nb(1.0, 0.5 * gv[_CXL + wi],
-                                                  0.5 * gv[_CYL + wi], D.estar)
+            ha1, hb1, p01, dl1 = hertz_contact_nb(1.0, 0.5 * ct[14 + wi],
+                                                  0.5 * ct[16 + wi], D.estar)
             wk[o + 9] = ha1
             wk[o + 10] = hb1
             if D.creep_law != 0:

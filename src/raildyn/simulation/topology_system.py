@@ -45,10 +45,19 @@ class StopEvent:
 
 
 def _contact_stop(system, x, dw, dr, ev, state, dt, t):
-    # the contact checks of the Talgo runs (table range, divergence, Nadal, lift-off, ΔQ/Q,
-    # Prud'homme) read the same diagnostics columns
+    """The contact checks of the Talgo runs (table range, divergence, Nadal, lift-off, ΔQ/Q,
+    Prud'homme) on the same diagnostics columns, the messages naming the contact body."""
+    import re
     from .integrate import _check_events
-    return _check_events(system, x, dw, dr, ev, state, dt, t)
+    stop = _check_events(system, x, dw, dr, ev, state, dt, t)
+    if stop is None:
+        return None
+    names = system.contact_bodies
+    kind, message = stop
+    message = re.sub(r"\brodal (\d+)\b",
+                     lambda m: names[int(m.group(1)) - 1] if int(m.group(1)) <= len(names)
+                     else m.group(0), message)
+    return kind, message
 
 
 def _body_stop(system, x, dw, dr, ev, state, dt, t):
@@ -445,7 +454,7 @@ class TopologySystem:
             w_deltadd=np.zeros((max(len(pairs), 1), 5)),
             w_ps=np.zeros(len(points)), w_ang=np.zeros((6, len(points))),
             w_d=np.zeros(max_local), w_dd=np.zeros(max_local), w_f=np.zeros(max_local),
-            w_ct=np.zeros((max(n_ct, 1), 8)), w_gval=np.zeros(19), w_gder=np.zeros(19),
+            w_ct=np.zeros((max(n_ct, 1), 18)), w_gval=np.zeros(19), w_gder=np.zeros(19),
             w_wk=np.zeros(32), w_N=np.zeros((max(n_ct, 1), 2)),
             w_dT=np.zeros((max(n_ct, 1), 2)), diag_w=np.zeros((max(n_ct, 1), 2, 12)),
             diag_r=np.zeros((max(n_ct, 1), 5)), jac_typ=typ,
