@@ -13,7 +13,9 @@ a_nc = 1.2 m/s² (the demo's speed), from the static equilibrium on the initial 
 * ``topology-sksundae``: the topology kernel through scikit-sundae.
 
 Reported: simulated seconds per wall second of each (best of ``REPEATS``; compilation is done
-by a first short run and not counted) and the ratio topology / talgo in the same process.
+by a first short run and not counted) and the ratio topology / talgo in the same process; a
+second row does the same with the 13-car set of ``examples/talgo_like_13.toml`` (the demo
+train; direct backends only), with CVODE's step counts.
 """
 
 from __future__ import annotations
@@ -25,27 +27,29 @@ T_END = 6.0
 REPEATS = 3
 
 
-def run(quick: bool = False):
+def _row(example, backends, quick):
     from raildyn.model.builders.talgo import assemble_talgo
     from raildyn.simulation import NonlinearSystem, resolve_speed, static_equilibrium
     from raildyn.simulation.integrate import integrate
     from raildyn.simulation.topology_system import TopologySystem
     from raildyn.spec.train import load
     from raildyn.track.spec import load_track
-    train = load(EX / "talgo_like_5.toml")
+    train = load(EX / example)
     track = load_track(EX / "curve_R1500.toml")
     speed = resolve_speed(track, alat=1.2)
     t_end = 0.5 if quick else T_END
     repeats = 1 if quick else REPEATS
-    systems = {"talgo": (NonlinearSystem(train, track, speed), {}),
+    systems = {"talgo": (NonlinearSystem(train, track, speed), dict(backend="direct")),
                "talgo-sksundae": (NonlinearSystem(train, track, speed),
                                   dict(backend="sksundae")),
                "topology": (TopologySystem(assemble_talgo(train), track, speed),
                             dict(backend="direct")),
                "topology-sksundae": (TopologySystem(assemble_talgo(train), track, speed),
                                      dict(backend="sksundae"))}
-    row = {"name": "topology", "speed": speed, "t_end": t_end}
+    row = {"name": example.removesuffix(".toml"), "speed": speed, "t_end": t_end}
     for name, (system, kw) in systems.items():
+        if name not in backends:
+            continue
         x0 = static_equilibrium(system, 0.0)
         integrate(system, x0, 0.05, **kw)                 # compile / load the kernels
         best = None
@@ -56,8 +60,19 @@ def run(quick: bool = False):
             best = rate if best is None else max(best, rate)
         row[f"{name}_status"] = r["status"]
         row[f"{name}_sim_s_per_wall_s"] = best
+        if r["solver_stats"]:
+            row[f"{name}_steps"] = r["solver_stats"]["steps"]
     row["ratio_topology_over_talgo"] = row["topology_sim_s_per_wall_s"] / row[
         "talgo_sim_s_per_wall_s"]
-    row["ratio_sksundae_topology_over_talgo"] = row["topology-sksundae_sim_s_per_wall_s"] / row[
-        "talgo-sksundae_sim_s_per_wall_s"]
+    if "topology-sksundae" in backends:
+        row["ratio_sksundae_topology_over_talgo"] = row[
+            "topology-sksundae_sim_s_per_wall_s"] / row["talgo-sksundae_sim_s_per_wall_s"]
     return row
+
+
+def run(quick: bool = False):
+    rows = [_row("talgo_like_5.toml", ("talgo", "talgo-sksundae", "topology",
+                                       "topology-sksundae"), quick)]
+    if not quick:
+        rows.append(_row("talgo_like_13.toml", ("talgo", "topology"), quick))
+    return rows

@@ -319,7 +319,7 @@ def integrate(system: NonlinearSystem, x0, t_end: float, *, method: str = "cvode
     state = {"nadal": np.zeros((n, 2))}
     status, message = "completed", "the run reached t_end"
 
-    if isinstance(system, NonlinearSystem):
+    if hasattr(system, "record"):        # one compiled call per output point
         def record(k, x):
             system.record(times[k], x, k, X, XD, W, R)
             return W[k], R[k]

@@ -835,3 +835,23 @@ def jacobian(t, x, D, J, band_offset):
         for k in range(D.col_ptr[g], D.col_ptr[g + 1]):
             c = D.col_idx[k]
             xp[c] = x[c]
+
+
+@numba.njit(cache=True)
+def record(t, x, D, xdot, k, X, XD, W, R):
+    """One output point in one compiled call: the accelerations (a :func:`rhs` pass with the
+    diagnostics), then the contact quantities with those accelerations in the normal forces,
+    stored in row ``k`` of X (state), XD (ẋ), W (wheels) and R (contact bodies). Returns the
+    number of wheels with a negative normal force."""
+    rhs(t, x, D, xdot, 1, False)
+    nlift = rhs(t, x, D, xdot, -1, False)
+    for i in range(x.shape[0]):
+        X[k, i] = x[i]
+        XD[k, i] = xdot[i]
+    for j in range(D.n_ct):
+        for w in range(2):
+            for c in range(D.diag_w.shape[2]):
+                W[k, j, w, c] = D.diag_w[j, w, c]
+        for c in range(D.diag_r.shape[1]):
+            R[k, j, c] = D.diag_r[j, c]
+    return nlift

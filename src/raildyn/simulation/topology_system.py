@@ -467,6 +467,7 @@ class TopologySystem:
         assert not missing, missing
         self.data = tk.KernelData(**f)
         self._kd = tk.kernel_struct(self.data)
+        self._xdot_out = np.zeros(self.n_states)
         self.stop_events = (
             StopEvent("contact", _contact_stop, "table range, divergence, Nadal, lift-off, "
                       "ΔQ/Q, Prud'homme of every contact body (raildyn.simulation.integrate)"),
@@ -641,6 +642,12 @@ class TopologySystem:
         tk.rhs(float(t), x, self._kd, xdot, 1, False)
         lifts = tk.rhs(float(t), x, self._kd, xdot, -1, False)
         return xdot, self.data.diag_w.copy(), self.data.diag_r.copy(), lifts
+
+    def record(self, t, x, k, X, XD, W, R):
+        """Store the output point (t, x) in row ``k`` of the state, rate, wheel and
+        contact-body arrays (what :meth:`diagnostics` returns, in one compiled call)."""
+        return tk.record(float(t), np.ascontiguousarray(x, dtype=float), self._kd,
+                         self._xdot_out, int(k), X, XD, W, R)
 
     def body_dofs(self, x, t=0.0):
         """The body degrees of freedom b at (t, x) (reduction order)."""
