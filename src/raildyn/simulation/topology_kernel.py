@@ -292,28 +292,35 @@ def _frames(t, D, static):
     angles_by_distance_into(ps, D.trk_s_start, D.trk_kappa0, D.trk_dkappa, D.trk_cross0,
                             D.trk_dcross, D.trk_heading0, D.trk_contact_distance, ang)
     V2 = V * V
-    for k in range(D.pair_b.shape[0]):
-        b = D.pair_b[k]
-        m = D.pair_m[k]
-        mid = D.pair_mid[k]
-        H = D.pair_h[k]
+    pair_b = D.pair_b
+    pair_m = D.pair_m
+    pair_mid = D.pair_mid
+    pair_h = D.pair_h
+    w_delta = D.w_delta
+    w_deltad = D.w_deltad
+    w_deltadd = D.w_deltadd
+    for k in range(pair_b.shape[0]):
+        b = pair_b[k]
+        m = pair_m[k]
+        mid = pair_mid[k]
+        H = pair_h[k]
         ds = ps[b] - ps[m]
         daz = ang[2, b] - ang[2, m]
         dax = ang[3, b] - ang[3, m]
         Y = ds / 6.0 * (4.0 * (ang[2, mid] - ang[2, m]) + daz)
-        D.w_delta[k, 0] = Y - dax * H
-        D.w_delta[k, 2] = dax
-        D.w_delta[k, 4] = daz
+        w_delta[k, 0] = Y - dax * H
+        w_delta[k, 2] = dax
+        w_delta[k, 4] = daz
         Yd = V * (daz - ang[0, m] * ds)
         daxd = V * (ang[4, b] - ang[4, m])
-        D.w_deltad[k, 0] = Yd - daxd * H
-        D.w_deltad[k, 2] = daxd
-        D.w_deltad[k, 4] = V * (ang[0, b] - ang[0, m])
+        w_deltad[k, 0] = Yd - daxd * H
+        w_deltad[k, 2] = daxd
+        w_deltad[k, 4] = V * (ang[0, b] - ang[0, m])
         Ydd = V2 * (ang[0, b] - ang[0, m] - ang[1, m] * ds)
         daxdd = V2 * (ang[5, b] - ang[5, m])
-        D.w_deltadd[k, 0] = Ydd - daxdd * H
-        D.w_deltadd[k, 2] = daxdd
-        D.w_deltadd[k, 4] = V2 * (ang[1, b] - ang[1, m])
+        w_deltadd[k, 0] = Ydd - daxdd * H
+        w_deltadd[k, 2] = daxdd
+        w_deltadd[k, 4] = V2 * (ang[1, b] - ang[1, m])
 
 
 @numba.njit(cache=True, inline="always")
@@ -329,60 +336,103 @@ def _contact_geometry(D, c, u, ud, psi):
 
 @numba.njit(cache=True)
 def _forces(t, x, D, static, want_diag, xdot):
-    """Generalised forces Q (``D.w_Q``) and internal-state rates (``D.w_sdot``) at (t, x);
+    """Generalised forces Q (``D.w_Q``) and internal-state rates (``w_sdot``) at (t, x);
     returns the number of wheels with a negative normal force. ``want_diag`` 1 fills the
     diagnostics, −1 also uses the accelerations in ``xdot`` for the normal forces."""
     V = D.speed
     g = D.gravity
     nq = D.nq
     nb = D.nb
+    t_ptr = D.t_ptr
+    t_idx = D.t_idx
+    t_val = D.t_val
+    g_ptr = D.g_ptr
+    g_idx = D.g_idx
+    g_val = D.g_val
+    or_ptr = D.or_ptr
+    or_pair = D.or_pair
+    or_dof = D.or_dof
+    or_coef = D.or_coef
+    w_delta = D.w_delta
+    w_deltad = D.w_deltad
+    w_deltadd = D.w_deltadd
+    w_off = D.w_off
+    w_offd = D.w_offd
+    w_offdd = D.w_offdd
+    w_boffdd = D.w_boffdd
+    w_Fr = D.w_Fr
+    body_dof = D.body_dof
+    body_mass = D.body_mass
+    body_inertia = D.body_inertia
+    body_gyro = D.body_gyro
+    body_pt = D.body_pt
+    ct_body = D.ct_body
+    el_row = D.el_row
+    el_law = D.el_law
+    el_par = D.el_par
+    el_state = D.el_state
+    l_ptr = D.l_ptr
+    l_idx = D.l_idx
+    l_val = D.l_val
+    l_pair = D.l_pair
+    l_dof = D.l_dof
+    x_ptr = D.x_ptr
+    x_idx = D.x_idx
+    x_val = D.x_val
+    par = D.par
+    w_s = D.w_s
+    w_sdot = D.w_sdot
+    w_ct = D.w_ct
+    pos_q = D.pos_q
+    pos_v = D.pos_v
+    pos_s = D.pos_s
     q = D.w_q
     v = D.w_v
     for i in range(nq):
-        q[i] = x[D.pos_q[i]]
-        v[i] = 0.0 if static else x[D.pos_v[i]]
+        q[i] = x[pos_q[i]]
+        v[i] = 0.0 if static else x[pos_v[i]]
         D.w_Q[i] = 0.0
     for i in range(D.ns):
-        D.w_s[i] = x[D.pos_s[i]]
-        D.w_sdot[i] = 0.0
+        w_s[i] = x[pos_s[i]]
+        w_sdot[i] = 0.0
     _frames(t, D, static)
     ang = D.w_ang
     # offset rows and the body degrees of freedom
-    for r in range(D.or_ptr.shape[0] - 1):
+    for r in range(or_ptr.shape[0] - 1):
         o = 0.0
         od = 0.0
         odd = 0.0
-        for k in range(D.or_ptr[r], D.or_ptr[r + 1]):
-            pr = D.or_pair[k]
-            dof = D.or_dof[k]
-            cf = D.or_coef[k]
-            o += cf * D.w_delta[pr, dof]
-            od += cf * D.w_deltad[pr, dof]
-            odd += cf * D.w_deltadd[pr, dof]
-        D.w_off[r] = o
-        D.w_offd[r] = od
-        D.w_offdd[r] = odd
+        for k in range(or_ptr[r], or_ptr[r + 1]):
+            pr = or_pair[k]
+            dof = or_dof[k]
+            cf = or_coef[k]
+            o += cf * w_delta[pr, dof]
+            od += cf * w_deltad[pr, dof]
+            odd += cf * w_deltadd[pr, dof]
+        w_off[r] = o
+        w_offd[r] = od
+        w_offdd[r] = odd
     b = D.w_b
     bd = D.w_bd
     for i in range(nb):
         s = 0.0
         sd = 0.0
-        for k in range(D.t_ptr[i], D.t_ptr[i + 1]):
-            s += D.t_val[k] * q[D.t_idx[k]]
-            sd += D.t_val[k] * v[D.t_idx[k]]
+        for k in range(t_ptr[i], t_ptr[i + 1]):
+            s += t_val[k] * q[t_idx[k]]
+            sd += t_val[k] * v[t_idx[k]]
         sdd = 0.0
-        for k in range(D.g_ptr[i], D.g_ptr[i + 1]):
-            s += D.g_val[k] * D.w_off[D.g_idx[k]]
-            sd += D.g_val[k] * D.w_offd[D.g_idx[k]]
-            sdd += D.g_val[k] * D.w_offdd[D.g_idx[k]]
+        for k in range(g_ptr[i], g_ptr[i + 1]):
+            s += g_val[k] * w_off[g_idx[k]]
+            sd += g_val[k] * w_offd[g_idx[k]]
+            sdd += g_val[k] * w_offdd[g_idx[k]]
         b[i] = s
         bd[i] = sd
-        D.w_boffdd[i] = sdd
+        w_boffdd[i] = sdd
         D.w_F[i] = 0.0
-        D.w_Fr[i] = 0.0
+        w_Fr[i] = 0.0
     # contact bodies: z, roll from the rigid contact functions
     for c in range(D.n_ct):
-        dof = D.body_dof[D.ct_body[c]]
+        dof = body_dof[ct_body[c]]
         u = b[dof[0]]
         ud = bd[dof[0]]
         psi = b[dof[4]]
@@ -391,9 +441,9 @@ def _forces(t, x, D, static, want_diag, xdot):
         b[dof[2]] = th
         bd[dof[1]] = w1 * ud
         bd[dof[2]] = th1 * ud
-        D.w_boffdd[dof[1]] = 0.0
-        D.w_boffdd[dof[2]] = 0.0
-        ct = D.w_ct[c]
+        w_boffdd[dof[1]] = 0.0
+        w_boffdd[dof[2]] = 0.0
+        ct = w_ct[c]
         ct[0] = u
         ct[1] = ud
         ct[2] = w1
@@ -401,34 +451,34 @@ def _forces(t, x, D, static, want_diag, xdot):
         ct[4] = th1
         ct[5] = th2
         ct[6] = wpsi
-        bi = D.ct_body[c]
-        ct[7] = D.body_mass[bi] * w1 * w1 + D.body_inertia[bi, 0] * th1 * th1
+        bi = ct_body[c]
+        ct[7] = body_mass[bi] * w1 * w1 + body_inertia[bi, 0] * th1 * th1
         if D.mode == 0:
             for k in range(_NKEEP):
                 ct[8 + k] = D.w_gval[_KEEP[k]]
     F = D.w_F
     # bodies: frame loads, inertia of the offsets' accelerations, spinning wheels
-    for bi in range(D.body_pt.shape[0]):
-        p = D.body_pt[bi]
-        dof = D.body_dof[bi]
-        m = D.body_mass[bi]
-        Ix = D.body_inertia[bi, 0]
-        Iy = D.body_inertia[bi, 1]
-        Iz = D.body_inertia[bi, 2]
+    for bi in range(body_pt.shape[0]):
+        p = body_pt[bi]
+        dof = body_dof[bi]
+        m = body_mass[bi]
+        Ix = body_inertia[bi, 0]
+        Iy = body_inertia[bi, 1]
+        Iz = body_inertia[bi, 2]
         ax = ang[3, p]
         sy = -(V * V * ang[0, p] * math.cos(ax) + g * math.sin(ax))
         sz = V * V * ang[0, p] * math.sin(ax) - g * math.cos(ax)
         if dof[0] >= 0:
-            F[dof[0]] += m * (sy - D.w_boffdd[dof[0]])
+            F[dof[0]] += m * (sy - w_boffdd[dof[0]])
         if dof[1] >= 0:
-            F[dof[1]] += m * (sz - D.w_boffdd[dof[1]])
+            F[dof[1]] += m * (sz - w_boffdd[dof[1]])
         if dof[2] >= 0:
-            F[dof[2]] -= Ix * (V * V * ang[5, p] + D.w_boffdd[dof[2]])
+            F[dof[2]] -= Ix * (V * V * ang[5, p] + w_boffdd[dof[2]])
         if dof[3] >= 0:
-            F[dof[3]] -= Iy * D.w_boffdd[dof[3]]
+            F[dof[3]] -= Iy * w_boffdd[dof[3]]
         if dof[4] >= 0:
-            F[dof[4]] -= Iz * (V * V * ang[1, p] + D.w_boffdd[dof[4]])
-        gy = D.body_gyro[bi]
+            F[dof[4]] -= Iz * (V * V * ang[1, p] + w_boffdd[dof[4]])
+        gy = body_gyro[bi]
         if gy > 0.0 and dof[2] >= 0 and dof[4] >= 0:
             # angular momentum Iy V/r0 of the wheels: roll Iy Ω (ψ̇ + α̇z), yaw −Iy Ω (φ̇ + α̇x)
             F[dof[2]] += gy * V * (bd[dof[4]] + V * ang[0, p])
@@ -438,38 +488,38 @@ def _forces(t, x, D, static, want_diag, xdot):
     dd = D.w_dd
     f = D.w_f
     for e in range(D.n_el):
-        r0 = D.el_row[e]
-        m = D.el_row[e + 1] - r0
+        r0 = el_row[e]
+        m = el_row[e + 1] - r0
         for li in range(m):
             row = r0 + li
             s = 0.0
             sd = 0.0
-            for k in range(D.l_ptr[row], D.l_ptr[row + 1]):
-                col = D.l_idx[k]
-                val = D.l_val[k]
+            for k in range(l_ptr[row], l_ptr[row + 1]):
+                col = l_idx[k]
+                val = l_val[k]
                 s += val * b[col]
                 sd += val * bd[col]
-                pr = D.l_pair[k]
+                pr = l_pair[k]
                 if pr >= 0:
-                    s += val * D.w_delta[pr, D.l_dof[k]]
-                    sd += val * D.w_deltad[pr, D.l_dof[k]]
+                    s += val * w_delta[pr, l_dof[k]]
+                    sd += val * w_deltad[pr, l_dof[k]]
             d[li] = s
             dd[li] = sd
-        element_law(D.el_law[e], d, dd, m, D.par, D.el_par[e], D.w_s, D.el_state[e], f,
-                    D.w_sdot)
+        element_law(el_law[e], d, dd, m, par, el_par[e], w_s, el_state[e], f,
+                    w_sdot)
         for li in range(m):
             row = r0 + li
             fl = f[li]
-            for k in range(D.l_ptr[row], D.l_ptr[row + 1]):
-                F[D.l_idx[k]] -= D.l_val[k] * fl
-            for k in range(D.x_ptr[row], D.x_ptr[row + 1]):
-                D.w_Fr[D.x_idx[k]] -= D.x_val[k] * fl
+            for k in range(l_ptr[row], l_ptr[row + 1]):
+                F[l_idx[k]] -= l_val[k] * fl
+            for k in range(x_ptr[row], x_ptr[row + 1]):
+                w_Fr[x_idx[k]] -= x_val[k] * fl
     # generalised forces of the body forces (contact rows excepted: their T′ rows are empty)
     Q = D.w_Q
     for i in range(nb):
         fi = F[i]
-        for k in range(D.t_ptr[i], D.t_ptr[i + 1]):
-            Q[D.t_idx[k]] += D.t_val[k] * fi
+        for k in range(t_ptr[i], t_ptr[i + 1]):
+            Q[t_idx[k]] += t_val[k] * fi
     nlift = 0
     for c in range(D.n_ct):
         nlift += _contact_forces(t, D, c, want_diag, xdot, static)
@@ -693,21 +743,31 @@ def _accelerations(D):
     nq = D.nq
     bw = D.bw
     B = D.w_B
+    mband0 = D.mband0
+    w_ct = D.w_ct
+    body_dof = D.body_dof
+    ct_body = D.ct_body
+    t_ptr = D.t_ptr
+    t_idx = D.t_idx
+    t_val = D.t_val
+    iperm = D.iperm
+    perm = D.perm
+    w_Q = D.w_Q
     for i in range(nq):
         for k in range(bw + 1):
-            B[i, k] = D.mband0[i, k]
+            B[i, k] = mband0[i, k]
     for c in range(D.n_ct):
-        iy = D.body_dof[D.ct_body[c], 0]
-        mv = D.w_ct[c, 7]
-        for k1 in range(D.t_ptr[iy], D.t_ptr[iy + 1]):
-            a = D.iperm[D.t_idx[k1]]
-            for k2 in range(D.t_ptr[iy], D.t_ptr[iy + 1]):
-                bb = D.iperm[D.t_idx[k2]]
+        iy = body_dof[ct_body[c], 0]
+        mv = w_ct[c, 7]
+        for k1 in range(t_ptr[iy], t_ptr[iy + 1]):
+            a = iperm[t_idx[k1]]
+            for k2 in range(t_ptr[iy], t_ptr[iy + 1]):
+                bb = iperm[t_idx[k2]]
                 if bb <= a:
-                    B[a, a - bb] += mv * D.t_val[k1] * D.t_val[k2]
+                    B[a, a - bb] += mv * t_val[k1] * t_val[k2]
     rhs = D.w_acc
     for i in range(nq):
-        rhs[i] = D.w_Q[D.perm[i]]
+        rhs[i] = w_Q[perm[i]]
     ok = band_cholesky(B, bw)
     band_solve(B, bw, rhs)
     return ok
@@ -762,78 +822,99 @@ def jacobian(t, x, D, J, band_offset):
     nq = D.nq
     ns = D.ns
     hb = D.half_band
+    pat_ptr = D.pat_ptr
+    pat_idx = D.pat_idx
+    col_ptr = D.col_ptr
+    col_idx = D.col_idx
+    pos_v = D.pos_v
+    pos_s = D.pos_s
+    perm = D.perm
+    w_Q = D.w_Q
+    w_Q0 = D.w_Q0
+    w_sdot = D.w_sdot
+    w_S0 = D.w_S0
+    jac_typ = D.jac_typ
+    st_kind = D.st_kind
+    st_index = D.st_index
+    t_ptr = D.t_ptr
+    t_idx = D.t_idx
+    t_val = D.t_val
+    w_a0 = D.w_a0
+    w_dm = D.w_dm
+    body_dof = D.body_dof
+    ct_body = D.ct_body
     _forces(t, x, D, False, 0, D.w_jf0)
     for i in range(nq):
-        D.w_Q0[i] = D.w_Q[i]
+        w_Q0[i] = w_Q[i]
     for i in range(ns):
-        D.w_S0[i] = D.w_sdot[i]
+        w_S0[i] = w_sdot[i]
     for c in range(D.n_ct):
         ct = D.w_ct[c]
-        bi = D.ct_body[c]
-        D.w_dm[c] = 2.0 * (D.body_mass[bi] * ct[2] * ct[3] + D.body_inertia[bi, 0] * ct[4] * ct[5])
+        bi = ct_body[c]
+        w_dm[c] = 2.0 * (D.body_mass[bi] * ct[2] * ct[3] + D.body_inertia[bi, 0] * ct[4] * ct[5])
     _accelerations(D)                  # the factor stays in w_B (_forces leaves it alone)
     for i in range(nq):
-        D.w_a0[D.perm[i]] = D.w_acc[i]
+        w_a0[perm[i]] = D.w_acc[i]
     for c in range(n):
         r0 = c - hb if c - hb > 0 else 0
         r1 = c + hb + 1 if c + hb + 1 < n else n
         for r in range(r0, r1):
             _jset(J, r, c, 0.0, band_offset)
     for i in range(nq):
-        _jset(J, D.pos_q[i], D.pos_v[i], 1.0, band_offset)
+        _jset(J, D.pos_q[i], pos_v[i], 1.0, band_offset)
     xp = D.w_jxp
     for i in range(n):
         xp[i] = x[i]
     vec = D.w_vec
     rhs_ = D.w_acc
-    for g in range(D.col_ptr.shape[0] - 1):
-        for k in range(D.col_ptr[g], D.col_ptr[g + 1]):
-            c = D.col_idx[k]
-            xp[c] = x[c] + 1.5e-8 * max(abs(x[c]), D.jac_typ[c])
+    for g in range(col_ptr.shape[0] - 1):
+        for k in range(col_ptr[g], col_ptr[g + 1]):
+            c = col_idx[k]
+            xp[c] = x[c] + 1.5e-8 * max(abs(x[c]), jac_typ[c])
         _forces(t, xp, D, False, 0, D.w_jf1)
-        for k in range(D.col_ptr[g], D.col_ptr[g + 1]):
-            c = D.col_idx[k]
+        for k in range(col_ptr[g], col_ptr[g + 1]):
+            c = col_idx[k]
             inv = 1.0 / (xp[c] - x[c])
             for i in range(nq):
                 vec[i] = 0.0
             some = False
-            for kk in range(D.pat_ptr[c], D.pat_ptr[c + 1]):
-                r = D.pat_idx[kk]
+            for kk in range(pat_ptr[c], pat_ptr[c + 1]):
+                r = pat_idx[kk]
                 if r < nq:
-                    vec[r] = (D.w_Q[r] - D.w_Q0[r]) * inv
+                    vec[r] = (w_Q[r] - w_Q0[r]) * inv
                     some = True
-            if D.st_kind[c] == 0:
-                qi = D.st_index[c]
+            if st_kind[c] == 0:
+                qi = st_index[c]
                 for ci in range(D.n_ct):
-                    iy = D.body_dof[D.ct_body[ci], 0]
+                    iy = body_dof[ct_body[ci], 0]
                     tq = 0.0
                     ta = 0.0
-                    for kk in range(D.t_ptr[iy], D.t_ptr[iy + 1]):
-                        if D.t_idx[kk] == qi:
-                            tq = D.t_val[kk]
-                        ta += D.t_val[kk] * D.w_a0[D.t_idx[kk]]
+                    for kk in range(t_ptr[iy], t_ptr[iy + 1]):
+                        if t_idx[kk] == qi:
+                            tq = t_val[kk]
+                        ta += t_val[kk] * w_a0[t_idx[kk]]
                     if tq != 0.0:
-                        cf = D.w_dm[ci] * tq * ta
-                        for kk in range(D.t_ptr[iy], D.t_ptr[iy + 1]):
-                            vec[D.t_idx[kk]] -= cf * D.t_val[kk]
+                        cf = w_dm[ci] * tq * ta
+                        for kk in range(t_ptr[iy], t_ptr[iy + 1]):
+                            vec[t_idx[kk]] -= cf * t_val[kk]
                         some = True
             if some:
                 for i in range(nq):
-                    rhs_[i] = vec[D.perm[i]]
+                    rhs_[i] = vec[perm[i]]
                 band_solve(D.w_B, D.bw, rhs_)
                 for i in range(nq):
-                    row = D.pos_v[D.perm[i]]
+                    row = pos_v[perm[i]]
                     if -hb <= row - c <= hb:
                         _jset(J, row, c, rhs_[i], band_offset)
-            for kk in range(D.pat_ptr[c], D.pat_ptr[c + 1]):
-                r = D.pat_idx[kk]
+            for kk in range(pat_ptr[c], pat_ptr[c + 1]):
+                r = pat_idx[kk]
                 if r >= nq:
-                    row = D.pos_s[r - nq]
+                    row = pos_s[r - nq]
                     if -hb <= row - c <= hb:
-                        _jset(J, row, c, (D.w_sdot[r - nq] - D.w_S0[r - nq]) * inv,
+                        _jset(J, row, c, (w_sdot[r - nq] - w_S0[r - nq]) * inv,
                               band_offset)
-        for k in range(D.col_ptr[g], D.col_ptr[g + 1]):
-            c = D.col_idx[k]
+        for k in range(col_ptr[g], col_ptr[g + 1]):
+            c = col_idx[k]
             xp[c] = x[c]
 
 
