@@ -343,6 +343,22 @@ def test_refusals_name_the_option():
         TopologySystem(model, straight_track(), V, irregularities=object())
     with pytest.raises(InputError, match="contact"):
         TopologySystem(model, straight_track(), V, contact="elastic")
+    kink = parse_track({"name": "kink", "gauge": 1.435, "contact_distance": 1.5,
+                        "friction": 0.3, "rails": {"profile": "UIC60", "inclination": "1/40"},
+                        "segments": [{"type": "straight", "length": 2000.0}],
+                        "perturbation": {"kind": "kink", "amplitude": 0.005, "position": 100.0,
+                                         "length": 10.0}})
+    with pytest.raises(InputError, match="kink"):
+        TopologySystem(model, kink, V)
+    raw = tomllib.loads((EXAMPLES / "talgo_like_5.toml").read_text())
+    ic = raw["intercar_types"]["standard"]
+    for key in ("yaw_stiffness", "yaw_damping"):
+        ic.pop(key)
+    ic["longitudinal_dampers"] = dict(series_stiffness=5e6, lateral_offset=1.2,
+                                      velocities=[0.0, 0.1, 0.3], forces=[0.0, 2e4, 2.5e4])
+    curved = parse(raw)
+    with pytest.raises(InputError, match="longitudinal_dampers"):
+        TopologySystem(assemble_talgo(curved), straight_track(), V)
     from raildyn.model.assembly import assemble
     with pytest.raises(InputError, match="reduction"):
         TopologySystem(dataclasses.replace(assemble(talgo_train()), reduction=None),

@@ -137,6 +137,19 @@ class TopologySystem:
         if not (isinstance(speed, (int, float)) and math.isfinite(speed) and speed > 0):
             raise InputError("speed", f"got {speed!r}; expected a speed > 0 m/s")
         desc = model.description
+        pert = getattr(track, "perturbation", None)
+        if pert is not None and pert.kind == "kink":
+            raise InputError("perturbation", "a kink in the track is not yet on the topology "
+                             "kernel; use the Talgo kernel or an initial displacement")
+        ld = getattr(getattr(desc, "intercar", None), "longitudinal_dampers", None)
+        if ld is not None:
+            v, f = np.asarray(ld.velocities, float), np.asarray(ld.forces, float)
+            slope = (f[1] - f[0]) / (v[1] - v[0])
+            if not np.allclose(f, slope * v, rtol=1e-9, atol=0.0):
+                raise InputError("intercar_types.longitudinal_dampers.forces", "the topology "
+                                 "carries the inter-car dampers' linear slope only; a "
+                                 "force–velocity curve that is not a straight line is not yet "
+                                 "on the topology kernel (use the Talgo kernel)")
         if getattr(getattr(desc, "options", None), "carbody_gravity_roll", False):
             raise InputError("model.carbody_gravity_roll", "the carbody's gravitational roll "
                              "stiffness is not yet on the topology kernel")
