@@ -32,8 +32,9 @@ EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 V = 30.0
 
 
-def talgo_train(damping=1.0, restrained=True):
+def talgo_train(damping=1.0, restrained=True, gravity_roll=False):
     raw = tomllib.loads((EXAMPLES / "talgo_like_5.toml").read_text())
+    raw.setdefault("model", {})["carbody_gravity_roll"] = gravity_roll
     if restrained:
         end = dict(condition="restrained", lateral_stiffness=2e6, lateral_damping=2e5 * damping,
                    yaw_stiffness=5e7, yaw_damping=1e6 * damping)
@@ -271,15 +272,21 @@ def _linearisation_error(model, **kw):
     return system, x0, J[np.ix_(order, order)], A, Jc[np.ix_(order, order)]
 
 
-@pytest.mark.parametrize("which", ["talgo", "bogie car"])
+@pytest.mark.parametrize("which", ["talgo", "talgo gravity roll", "bogie car"])
 def test_linearisation_on_straight_track_is_the_linear_model(which):
     """With Joly's geometry and Kalker's linear law the Jacobian of the kernel's right-hand
     side at the static equilibrium equals the linear state matrix A(V) of the same model
     (central differences, h = 1e-7): the Talgo set (restrained ends) and a conventional car on
-    two bogies with solid wheelsets, series yaw and lateral dampers. The system's own forward
+    two bogies with solid wheelsets, series yaw and lateral dampers; the Talgo set with the
+    carbodies' gravitational roll stiffness −m g h ([model] carbody_gravity_roll, carried as a
+    linear element on the carbody roll). The system's own forward
     -difference Jacobian (coloured, within its band) agrees too."""
-    model = assemble_talgo(talgo_train()) if which == "talgo" else bogie_car()
+    model = (bogie_car() if which == "bogie car"
+             else assemble_talgo(talgo_train(gravity_roll=which.endswith("roll"))))
     system, x0, J, A, Jc = _linearisation_error(model)
+    if which.endswith("roll"):      # the term is there: A differs from the option off
+        A_off = state_matrix(assemble_talgo(talgo_train()), V)
+        assert np.max(np.abs(A - A_off)) > 100 * np.max(np.abs(J - A))
     assert J.shape == A.shape
     err = np.abs(J - A)
     assert np.max(err) < 1e-6 * np.max(np.abs(A))

@@ -69,9 +69,13 @@ in the Talgo kernel. Deviations from the Talgo kernel on curves (it measures the
 frames of their couplings): the car's frame loads are taken at its centre instead of as the
 mean over its two couplings (equal on arcs and on clothoids to first order in the cant).
 
-Not (yet) on this kernel: track irregularities and kinks, the Nishimura air spring, the
-carbody's gravitational roll option, the offsets of ``roll = "track"`` markers away from
-their body's station; :class:`raildyn.simulation.topology_system.TopologySystem` refuses them.
+Not (yet) on this kernel: track irregularities and kinks, the Nishimura air spring, inter-car
+damper curves that are not straight lines (:class:`raildyn.simulation.topology_system.
+TopologySystem` refuses them); the cant offsets of ``roll = "track"`` markers away from their
+body's station (none in the shipped builders: the Talgo rodal's marker sits at its station).
+A body's own stiffness (the carbody gravitational-roll option, −m g h) is a linear element
+on its roll (the Talgo kernel: m g h sin φ with the frame's specific force; equal to first
+order).
 """
 
 from __future__ import annotations

@@ -150,9 +150,6 @@ class TopologySystem:
                                  "carries the inter-car dampers' linear slope only; a "
                                  "force–velocity curve that is not a straight line is not yet "
                                  "on the topology kernel (use the Talgo kernel)")
-        if getattr(getattr(desc, "options", None), "carbody_gravity_roll", False):
-            raise InputError("model.carbody_gravity_roll", "the carbody's gravitational roll "
-                             "stiffness is not yet on the topology kernel")
         nlp = nonlinear if nonlinear is not None else getattr(desc, "nonlinear", None)
         if nlp is None:
             raise InputError("nonlinear", "the description has no [nonlinear] data (wheel "
@@ -293,6 +290,28 @@ class TopologySystem:
                     X_rows.append([(int(c), float(extra[c])) for c in np.flatnonzero(extra)])
                 el_row.append(len(L_rows))
                 self._elements.append((conn, e))
+        # stiffness of a body on its own degrees of freedom (the model's body elements, e.g.
+        # the carbody's gravitational roll stiffness −m g h of [model] carbody_gravity_roll):
+        # a linear element on those degrees of freedom (linear in φ, where the Talgo kernel
+        # applies m g h sin φ with the frame's specific force: equal to first order)
+        for e in model.elements:
+            if e.kind != "body" or e.stiffness is None or not np.any(e.stiffness):
+                continue
+            K = np.asarray(e.stiffness, float)
+            if np.any(K - np.diag(np.diag(K))):
+                raise ModelError(f"body {e.name!r}: only a diagonal stiffness of a body on its "
+                                 "own degrees of freedom is on the topology kernel")
+            bod = bodies[e.name]
+            dofs = [d for d in BODY_DOFS if d in bod.dofs and np.any(red.T[red.index[(e.name, d)]])]
+            keep = [i for i in range(len(dofs)) if K[i, i] != 0.0]
+            el_law.append(LAW_IDS["linear"])
+            el_par.append(len(par))
+            for i in keep:
+                par.extend([K[i, i], 0.0])
+                L_rows.append([(red.index[(e.name, dofs[i])], 1.0, -1, _DOF[dofs[i]])])
+                X_rows.append([])
+            el_state.append(ns)
+            el_row.append(len(L_rows))
         self.n_internal = ns
         n_el = len(el_law)
 
