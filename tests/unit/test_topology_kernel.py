@@ -178,8 +178,12 @@ def _kind_fixture(kind, params):
     b = Body("b", "bogie", 1e3, (1.0, 1.0, 1.0), markers=(Marker("m", -0.5, 0.3, 0.1),), x=0.0)
     coords = tuple(Coordinate(f"{bb.name}{d}", (((bb.name, d), 1.0),))
                    for bb in (a, b) for d in ("y", "z", "roll", "pitch", "yaw"))
-    conn = Connection("e", kind, "a", "m", "b", "m", params=check_params(kind, params, "e"),
-                      station=0)
+    if kind == "track_restraint":
+        conn = Connection("e", kind, "a", "m", "track", params=check_params(kind, params, "e"),
+                          station=0)
+    else:
+        conn = Connection("e", kind, "a", "m", "b", "m", params=check_params(kind, params, "e"),
+                          station=0)
     topo = Topology((a, b), (conn,), (), coords, 1)
     red = eliminate(topo, 0.75)
     return conn, KINDS[kind].build(conn, BuildContext(red))
@@ -198,7 +202,18 @@ KIND_CASES = [
     ("rotational_series_damper", dict(rotation="yaw", series_stiffness=5e6, damping=2e5,
                                       lever_arm=1.2)),
     ("bump_stop", dict(clearance=0.0, stiffness=5e6)),
+    ("track_restraint", dict(lateral_stiffness=2e6, lateral_damping=2e5, yaw_stiffness=5e7,
+                             yaw_damping=1e6)),
 ]
+
+
+def test_every_kind_has_a_compiled_law_and_a_check():
+    """Every registered element kind names a compiled law of model.kind_laws (or is the
+    wheel–rail contact, the kernel's own code), and each is in the law-at-rest check below."""
+    for name, kind in KINDS.items():
+        assert kind.law in LAW_IDS or kind.law == "wheel_rail_contact", name
+    checked = {c[0] for c in KIND_CASES}
+    assert checked == {n for n, k in KINDS.items() if k.law != "wheel_rail_contact"}
 
 
 @pytest.mark.parametrize("kind, params", KIND_CASES, ids=[c[0] for c in KIND_CASES])
