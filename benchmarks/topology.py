@@ -15,7 +15,9 @@ a_nc = 1.2 m/s² (the demo's speed), from the static equilibrium on the initial 
 Reported: simulated seconds per wall second of each (best of ``REPEATS``; compilation is done
 by a first short run and not counted) and the ratio topology / talgo in the same process; a
 second row does the same with the 13-car set of ``examples/talgo_like_13.toml`` (the demo
-train; direct backends only), with CVODE's step counts.
+train; direct backends only), with CVODE's step counts; ``scaling``: wall time per simulated
+second for 7, 14, 28 and 56 running gears (2 s each) and its log-log slope against the
+number of bodies.
 """
 
 from __future__ import annotations
@@ -75,4 +77,42 @@ def run(quick: bool = False):
                                        "topology-sksundae"), quick)]
     if not quick:
         rows.append(_row("talgo_like_13.toml", ("talgo", "topology"), quick))
+        rows.append(scaling())
     return rows
+
+
+def scaling(sizes=(7, 14, 28, 56), t_end=2.0):
+    """Wall time per simulated second of the topology kernel (direct CVODE) for sets of
+    ``sizes`` running gears (end + intermediate cars + end of the 5-car example) on
+    ``examples/curve_R1500.toml`` with a longer initial straight, from a 2 mm lateral
+    displacement of every coordinate, and the log-log slope against the number of bodies."""
+    import math
+    import tomllib
+    import numpy as np
+    from raildyn.model.builders.talgo import assemble_talgo
+    from raildyn.simulation import static_equilibrium
+    from raildyn.simulation.integrate import integrate
+    from raildyn.simulation.topology_system import TopologySystem
+    from raildyn.spec.train import parse
+    from raildyn.track.spec import parse_track
+    raw_track = tomllib.loads((EX / "curve_R1500.toml").read_text())
+    raw_track["segments"][0]["length"] = 800.0
+    track = parse_track(raw_track)
+    raw = tomllib.loads((EX / "talgo_like_5.toml").read_text())
+    row = {"name": "topology-scaling"}
+    bodies, cost = [], []
+    for n in sizes:
+        raw["composition"] = ["end", f"intermediate*{n - 3}", "end"]
+        model = assemble_talgo(parse(raw))
+        system = TopologySystem(model, track, 50.0, rear_position=10.0)
+        x0 = static_equilibrium(system, 0.0)
+        q, v, s = system.unpack(x0)
+        x1 = system.pack(q + 2e-3 * (np.array(system.reduction.units) == "m"), v, s)
+        integrate(system, x1, 0.02)
+        r = integrate(system, x1, t_end)
+        bodies.append(len(model.reduction.topology.bodies))
+        cost.append(r["wall_s"] / float(r["t"][-1]))
+        row[f"wall_per_sim_s_{n}"] = cost[-1]
+    row["loglog_slope"] = float(np.polyfit(np.log(bodies), np.log(cost), 1)[0]) if len(
+        sizes) > 1 else math.nan
+    return row
