@@ -88,7 +88,9 @@ def scaling(sizes=(7, 14, 28, 56), t_end=2.0):
     displacement of every coordinate, and the log-log slope against the number of bodies."""
     import math
     import tomllib
+
     import numpy as np
+
     from raildyn.model.builders.talgo import assemble_talgo
     from raildyn.simulation import static_equilibrium
     from raildyn.simulation.integrate import integrate

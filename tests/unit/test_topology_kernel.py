@@ -2,7 +2,6 @@
 energy, static wheel loads — for the Talgo set and a conventional car on two bogies."""
 
 import dataclasses
-import math
 import tomllib
 from pathlib import Path
 from types import SimpleNamespace
@@ -18,8 +17,15 @@ from raildyn.model.builders import model_from_topology
 from raildyn.model.builders.talgo import assemble_talgo
 from raildyn.model.kind_laws import LAW_IDS, LAW_STATES, element_law, law_parameters
 from raildyn.model.kinds import KINDS, BuildContext, check_params
-from raildyn.model.topology import (Body, Connection, Constraint, Coordinate, Marker, Topology,
-                                    eliminate)
+from raildyn.model.topology import (
+    Body,
+    Connection,
+    Constraint,
+    Coordinate,
+    Marker,
+    Topology,
+    eliminate,
+)
 from raildyn.model.track_inputs import track_rows
 from raildyn.simulation import static_equilibrium
 from raildyn.simulation import topology_kernel as tk
@@ -62,7 +68,8 @@ def bogie_car(damping=1.0, dampers=True):
     geo = joly_geometry(con.gamma0, con.e0, con.r0, con.rho_wheel, con.rho_rail)
     hc, hb = 1.7, 0.6                  # heights above the rail of car and bogie centres [m]
     xc = 10.75                         # car centre from the rear wheelset [m]
-    car_m = [Marker("front bolster", 9.5, 0.0, 0.9 - hc), Marker("rear bolster", -9.5, 0.0, 0.9 - hc)]
+    car_m = [Marker("front bolster", 9.5, 0.0, 0.9 - hc),
+             Marker("rear bolster", -9.5, 0.0, 0.9 - hc)]
     for side, y in (("L", 1.3), ("R", -1.3)):
         for name, x in (("front", 9.5), ("rear", -9.5)):
             car_m.append(Marker(f"{name} yaw {side}", x + 2.0, y, 0.6 - hc))
@@ -229,7 +236,7 @@ def test_compiled_law_at_rest_is_the_linear_element(kind, params):
         par = law_parameters(e, conn.params, law)
         h = 1e-7
 
-        def f_of(d, dd, s=0.0):
+        def f_of(d, dd, s=0.0, m=m, par=par):
             f = np.zeros(m)
             sdot = np.zeros(1)
             element_law(LAW_IDS[law], np.array(d, float), np.array(dd, float), m, par, 0,
@@ -298,7 +305,7 @@ def test_linearisation_on_straight_track_is_the_linear_model(which):
     -difference Jacobian (coloured, within its band) agrees too."""
     model = (bogie_car() if which == "bogie car"
              else assemble_talgo(talgo_train(gravity_roll=which.endswith("roll"))))
-    system, x0, J, A, Jc = _linearisation_error(model)
+    system, _, J, A, Jc = _linearisation_error(model)
     if which.endswith("roll"):      # the term is there: A differs from the option off
         A_off = state_matrix(assemble_talgo(talgo_train()), V)
         assert np.max(np.abs(A - A_off)) > 100 * np.max(np.abs(J - A))

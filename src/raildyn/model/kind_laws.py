@@ -31,8 +31,14 @@ import math
 import numba
 import numpy as np
 
-__all__ = ["LAW_IDS", "LAW_PARAMETERS", "LAW_STATES", "element_law", "law_parameters",
-           "blow_off_velocity"]
+__all__ = [
+    "LAW_IDS",
+    "LAW_PARAMETERS",
+    "LAW_STATES",
+    "blow_off_velocity",
+    "element_law",
+    "law_parameters",
+]
 
 LAW_IDS = {"linear": 0, "air_spring_pair": 1, "series_damper": 2,
            "rotational_series_damper": 3, "bump_stop": 4}

@@ -95,7 +95,8 @@ from ..model.kind_laws import element_law
 from ..track.alignment import angles_by_distance_into
 from .nonlinear import _ppoly_into, band_cholesky, band_solve
 
-__all__ = ["LAYOUT", "KernelData", "KernelStruct", "kernel_struct", "rhs", "jacobian", "DIAG_WHEEL", "DIAG_BODY"]
+__all__ = ["DIAG_BODY", "DIAG_WHEEL", "LAYOUT", "KernelData", "KernelStruct", "jacobian",
+           "kernel_struct", "record", "rhs"]
 
 DIAG_WHEEL = ("Q", "Y", "N", "contact_angle", "xi", "eta", "spin", "X", "T", "M", "a", "b")
 """Columns of the per-wheel diagnostics (n_contact, 2, 12): the Talgo kernel's."""
@@ -207,8 +208,8 @@ LAYOUT = (
     ("w_delta", "(n_pairs, 5) δ"), ("w_deltad", "δ̇"), ("w_deltadd", "δ̈"),
     ("w_ps", "track positions of the frame points"), ("w_ang", "(6, n_pts) frame angles"),
     ("w_d", "local deflections"), ("w_dd", "local rates"), ("w_f", "local forces"),
-    ("w_ct", "(n_ct, 18) contact geometry: u, u̇, Γw′, Γw″, Γθ′, Γθ″, w_ψ, m_var, then the "
-             "table's γ, r, e, curvatures x and y of the left and right wheels"),
+    ("w_ct", ("(n_ct, 18) contact geometry: u, u̇, Γw′, Γw″, Γθ′, Γθ″, w_ψ, m_var, then the "
+              "table's γ, r, e, curvatures x and y of the left and right wheels")),
     ("w_gval", "table values"), ("w_gder", "table derivatives"),
     ("w_wk", "per-wheel contact scratch (32)"),
     ("w_N", "(n_ct, 2) normal forces of the last call"),
@@ -564,7 +565,6 @@ def _contact_forces(t, D, c, want_diag, xdot, static):
     psi = b[iw]
     p = D.body_pt[bi]
     ang = D.w_ang
-    axd = V * ang[4, p]
     azd = V * ang[0, p]
     psid = bd[iw]
     solid = D.ct_solid[c]
@@ -592,7 +592,7 @@ def _contact_forces(t, D, c, want_diag, xdot, static):
                                                omega, wd, th)
             if solid == 0:
                 xi = 0.0
-            ha1, hb1, p01, dl1 = hertz_contact_nb(1.0, 0.5 * ct[14 + wi],
+            ha1, hb1, _, _ = hertz_contact_nb(1.0, 0.5 * ct[14 + wi],
                                                   0.5 * ct[16 + wi], D.estar)
             wk[o + 9] = ha1
             wk[o + 10] = hb1

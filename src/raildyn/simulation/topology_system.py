@@ -29,7 +29,7 @@ from ..model.topology import BODY_DOFS, TRACK, Reduction
 from ..track.alignment import build_alignment
 from . import topology_kernel as tk
 
-__all__ = ["TopologySystem", "StopEvent"]
+__all__ = ["StopEvent", "TopologySystem"]
 
 _DOF = {d: i for i, d in enumerate(BODY_DOFS)}
 
@@ -48,6 +48,7 @@ def _contact_stop(system, x, dw, dr, ev, state, dt, t):
     """The contact checks of the Talgo runs (table range, divergence, Nadal, lift-off, ΔQ/Q,
     Prud'homme) on the same diagnostics columns, the messages naming the contact body."""
     import re
+
     from .integrate import _check_events
     stop = _check_events(system, x, dw, dr, ev, state, dt, t)
     if stop is None:
@@ -649,6 +650,7 @@ class TopologySystem:
     def direct_callbacks(self):
         """(rhs, jac) cfuncs of the direct CVODE backend (:mod:`.topology_direct`)."""
         import numba
+
         from .topology_direct import callbacks
         return callbacks(numba.typeof(self._kd))
 
