@@ -388,6 +388,16 @@ def test_refusals_name_the_option():
     curved = parse(raw)
     with pytest.raises(InputError, match="longitudinal_dampers"):
         TopologySystem(assemble_talgo(curved), straight_track(), V)
+    # a description without the Talgo train's fields: the data are asked for by name
+    car = bogie_car()
+    bare = dataclasses.replace(car, description=SimpleNamespace(nonlinear=NonlinearData()))
+    with pytest.raises(InputError, match="linear_contact"):
+        TopologySystem(bare, straight_track(), V)
+    con = car.description.contact
+    with pytest.raises(InputError, match="gravity"):
+        TopologySystem(bare, straight_track(), V, linear_contact=con)
+    ok = TopologySystem(bare, straight_track(), V, linear_contact=con, gravity=9.81)
+    assert ok.data.gravity == 9.81 and ok.contact_bodies[0] == "wheelset 1"
     from raildyn.model.assembly import assemble
     with pytest.raises(InputError, match="reduction"):
         TopologySystem(dataclasses.replace(assemble(talgo_train()), reduction=None),

@@ -75,6 +75,14 @@ def _body_stop(system, x, dw, dr, ev, state, dt, t):
     return None
 
 
+@dataclass(frozen=True)
+class _TableSource:
+    """What :func:`raildyn.simulation.system.contact_table_for` reads of a train."""
+
+    nonlinear: object
+    contact: object
+
+
 class _Gears:
     """What the integrator reads as ``system.train``: the number of contact bodies."""
 
@@ -108,6 +116,11 @@ class TopologySystem:
         running gears when it has them, else ``body.kind == "wheelset"``.
     irregularities : None
         Not yet on this kernel (refused).
+    linear_contact : optional
+        r0, e0, γ0 and Kalker's coefficients (``spec.train.LinearContact``); default
+        ``model.description.contact``.
+    gravity : float, optional
+        g [m/s²]; default ``model.description.options.gravity``.
     jacobian_band : int, optional
         Half bandwidth (in states) of the Jacobian kept for CVODE's band solver; default twice
         the reach of the forces in the state ordered along the train (the coupling through
@@ -123,7 +136,7 @@ class TopologySystem:
 
     def __init__(self, model, track, speed, *, contact="table", creep_law=None,
                  nonlinear=None, rear_position=0.0, solid=None, irregularities=None,
-                 jacobian_band=None):
+                 jacobian_band=None, linear_contact=None, gravity=None):
         from .system import CONTACT_MODELS, _law, contact_table_for, kernel_table
         red = getattr(model, "reduction", None)
         if red is None:
@@ -166,7 +179,17 @@ class TopologySystem:
         topo = red.topology
         self.creep_law_name, self.law = _law(nlp.creep_law if creep_law is None else creep_law)
         self.friction = float(track.friction if track.friction is not None else nlp.friction)
-        con = desc.contact
+        con = linear_contact if linear_contact is not None else getattr(desc, "contact", None)
+        if con is None:
+            raise InputError("linear_contact", "the description has no [contact] data (r0, "
+                             "e0, γ0, Kalker's coefficients); pass linear_contact=")
+        if gravity is None:
+            gravity = getattr(getattr(desc, "options", None), "gravity", None)
+            if gravity is None:
+                raise InputError("gravity", "the description has no options.gravity; pass "
+                                 "gravity= [m/s²]")
+        if not (isinstance(gravity, (int, float)) and 0.0 < gravity < 100.0):
+            raise InputError("gravity", f"got {gravity!r}; expected g in m/s² (0, 100)")
         self._con = con
 
         # --- body degrees of freedom, contact bodies -------------------------------------
@@ -374,7 +397,7 @@ class TopologySystem:
         tab_x0, tab_dx, tab_c = 0.0, 1.0, np.zeros((4, 1, 19))
         spin_radius = con.r0
         if contact == "table":
-            self.table = contact_table_for(desc, track)
+            self.table = contact_table_for(_TableSource(nlp, con), track)
             tab_x0, tab_dx, tab_c = kernel_table(self.table)
             spin_radius = float(0.5 * (self.table(0.0, "rolling_radius_left")
                                        + self.table(0.0, "rolling_radius_right")))
@@ -464,8 +487,7 @@ class TopologySystem:
             l_ptr=l_ptr, l_idx=l_idx, l_val=l_val, l_pair=l_pair, l_dof=l_dof,
             x_ptr=x_ptr, x_idx=x_idx, x_val=x_val,
             mband0=mband, bw=bw, perm=perm, iperm=iperm,
-            speed=self.speed, gravity=float(getattr(getattr(desc, "options", None), "gravity",
-                                                    9.81)),
+            speed=self.speed, gravity=float(gravity),
             mode=0 if contact == "table" else 1, creep_law=int(self.law),
             r0=float(con.r0), e0=float(con.e0),
             estar=float(E_young / (2.0 * (1.0 - nlp.poisson_ratio ** 2))),
