@@ -83,6 +83,242 @@ class _TableSource:
     contact: object
 
 
+def _contact_structure(red):
+    """The contact bodies (body order), the rows of b their contact constraints eliminate,
+    the constraint matrix A of :func:`~raildyn.model.topology.eliminate` and T′ (T without
+    those rows); errors name a contact constraint the kernel cannot take."""
+    contact_rows = {}
+    for c in red.topology.constraints:
+        if c.kind != "contact":
+            continue
+        bodies = {b for (b, _), _ in c.terms}
+        elim = [(b, d) for (b, d), _ in c.terms if d in ("z", "roll")]
+        if len(bodies) != 1 or len(elim) != 1:
+            raise ModelError(f"contact constraint {c.name!r}: expected one body's z or "
+                             "roll (and its lateral displacement)")
+        contact_rows[elim[0]] = c.name
+    ct_names = sorted({b for b, _ in contact_rows},
+                      key=lambda n: [b.name for b in red.topology.bodies].index(n))
+    for name in ct_names:
+        for dd in ("y", "z", "roll", "yaw"):
+            if (name, dd) not in red.index:
+                raise ModelError(f"contact body {name!r} needs the degree of freedom {dd}")
+        for dd in ("z", "roll"):
+            if (name, dd) not in contact_rows:
+                raise ModelError(f"contact body {name!r}: its {dd} is not given by a "
+                                 "contact constraint")
+    elim_rows = np.array(sorted(red.index[k] for k in contact_rows), dtype=np.int64)
+    A = TopologySystem._constraint_matrix(red.topology, red.index)
+    # the eliminated rows must appear in their own contact constraint only
+    contact_ci = [i for i, c in enumerate(red.topology.constraints) if c.kind == "contact"]
+    others = np.setdiff1d(np.arange(A.shape[0]), contact_ci)
+    if elim_rows.size and np.any(A[np.ix_(others, elim_rows)] != 0.0):
+        raise ModelError("a contact body's z or roll appears in another constraint or "
+                         "coordinate; the topology kernel eliminates them by the contact "
+                         "geometry")
+    Tp = np.array(red.T, dtype=float)
+    Tp[elim_rows] = 0.0
+    return ct_names, elim_rows, A, Tp
+
+
+class _Frames:
+    """The frame points (positions along the train where the track frames are evaluated) and
+    the frame pairs (a body's station and another station: module docstring of
+    :mod:`.topology_kernel`), numbered as they are first asked for."""
+
+    def __init__(self, bodies):
+        self.bodies = bodies
+        self.points: dict[float, int] = {}
+        self.pairs: dict[tuple, int] = {}
+
+    def point(self, xpos) -> int:
+        key = round(float(xpos), 9)
+        if key not in self.points:
+            self.points[key] = len(self.points)
+        return self.points[key]
+
+    def pair(self, body_name, xm) -> int:
+        """Pair of ``body_name``'s station and the station ``xm`` (−1: the same station)."""
+        if abs(xm - self.bodies[body_name].x) < 1e-9:
+            return -1
+        key = (body_name, round(float(xm), 9))
+        if key not in self.pairs:
+            self.pairs[key] = len(self.pairs)
+        return self.pairs[key]
+
+    def arrays(self):
+        """(pair_b, pair_m, pair_mid, pair_h, pt_x) for the kernel (adds the mid points)."""
+        pair_b, pair_m, pair_mid, pair_h = [], [], [], []
+        for (bname, xm), _ in sorted(self.pairs.items(), key=lambda kv: kv[1]):
+            bod = self.bodies[bname]
+            pair_b.append(self.point(bod.x))
+            pair_m.append(self.point(xm))
+            pair_mid.append(self.point(0.5 * (bod.x + xm)))
+            pair_h.append(bod.height)
+        pt_x = np.zeros(len(self.points))
+        for key, i in self.points.items():
+            pt_x[i] = key
+        return (np.array(pair_b, dtype=np.int64), np.array(pair_m, dtype=np.int64),
+                np.array(pair_mid, dtype=np.int64), np.array(pair_h, dtype=float), pt_x)
+
+
+def _offsets(topo, bodies, frames, A, elim_rows, nb):
+    """The terms of the constraint and coordinate rows over several bodies (written in the
+    frame of their first body: each other body's δ) and −A⁻¹ on those rows (b_off = G o)."""
+    terms_rows = [c.terms for c in topo.constraints] + [c.terms for c in topo.coordinates]
+    off_rows, off_terms = [], []
+    for r, terms in enumerate(terms_rows):
+        ref = bodies[terms[0][0][0]].x
+        tl = [(frames.pair(b, ref), _DOF[d], coef) for (b, d), coef in terms]
+        tl = [t for t in tl if t[0] >= 0 and t[1] in (0, 2, 4)]
+        if tl:
+            off_rows.append(r)
+            off_terms.append(tl)
+    G = np.zeros((nb, len(off_terms)))
+    if off_rows:
+        E = np.zeros((A.shape[0], len(off_terms)))
+        E[off_rows, np.arange(len(off_terms))] = 1.0
+        G = -np.linalg.solve(A, E)
+        G[np.abs(G) < 1e-14 * max(1.0, np.abs(G).max())] = 0.0
+        G[elim_rows] = 0.0
+    return off_terms, G
+
+
+def _element_table(model, red, con, bodies, frames):
+    """The kernel's element table: each connection's elements (their rows L over the body
+    degrees of freedom from the kind's ``build`` on an identity reduction, the reaction-only
+    rows X of ``roll = "track"`` markers, the law and its parameters), then a body's own
+    stiffness as a linear element (module docstring of :mod:`.topology_kernel`)."""
+    nb = len(red.index)
+    rows_of = {i: key for key, i in red.index.items()}
+    n_r = red.topology.n_inputs
+    eye = Reduction(red.topology, red.index, np.eye(nb), np.zeros((nb, n_r)), red.names,
+                    red.units, red.semi_gauge)
+    topo_full = dataclasses.replace(red.topology, bodies=tuple(
+        dataclasses.replace(b, markers=tuple(dataclasses.replace(m, roll="body")
+                                             for m in b.markers)) for b in red.topology.bodies))
+    eye_full = Reduction(topo_full, red.index, np.eye(nb), np.zeros((nb, n_r)), red.names,
+                         red.units, red.semi_gauge)
+    ctx = BuildContext(eye, con, model.geometry, None, ())
+    ctx_full = BuildContext(eye_full, con, model.geometry, None, ())
+    el_law, el_row, el_par, el_state, par = [], [0], [], [], []
+    L_rows, X_rows = [], []
+    elements = []
+    ns = 0
+    for conn in red.topology.connections:
+        kind = KINDS[conn.kind]
+        if kind.law == "wheel_rail_contact":
+            continue
+        if kind.law not in LAW_IDS:
+            raise InputError(f"{conn.path or conn.name}.kind", f"{conn.kind!r} has no "
+                             "compiled law on the topology kernel")
+        els = kind.build(conn, ctx)
+        els_full = KINDS[conn.kind].build(dataclasses.replace(conn), ctx_full)
+        for e, ef in zip(els, els_full):
+            el_law.append(LAW_IDS[kind.law])
+            el_par.append(len(par))
+            par.extend(law_parameters(e, conn.params, kind.law))
+            el_state.append(ns)
+            ns += LAW_STATES[kind.law]
+            for i in range(len(e.local)):
+                row = []
+                for col in np.flatnonzero(e.J[i]):
+                    bname, dname = rows_of[col]
+                    xm = _marker_x(conn, bname, bodies)
+                    row.append((int(col), float(e.J[i, col]),
+                                frames.pair(bname, xm) if xm is not None else -1, _DOF[dname]))
+                L_rows.append(row)
+                extra = ef.J[i] - e.J[i]
+                X_rows.append([(int(c), float(extra[c])) for c in np.flatnonzero(extra)])
+            el_row.append(len(L_rows))
+            elements.append((conn, e))
+    # stiffness of a body on its own degrees of freedom (the model's body elements, e.g.
+    # the carbody's gravitational roll stiffness −m g h of [model] carbody_gravity_roll):
+    # a linear element on those degrees of freedom (linear in φ, where the Talgo kernel
+    # applies m g h sin φ with the frame's specific force: equal to first order)
+    for e in model.elements:
+        if e.kind != "body" or e.stiffness is None or not np.any(e.stiffness):
+            continue
+        K = np.asarray(e.stiffness, float)
+        if np.any(K - np.diag(np.diag(K))):
+            raise ModelError(f"body {e.name!r}: only a diagonal stiffness of a body on its "
+                             "own degrees of freedom is on the topology kernel")
+        bod = bodies[e.name]
+        dofs = [d for d in BODY_DOFS if d in bod.dofs and np.any(red.T[red.index[(e.name, d)]])]
+        keep = [i for i in range(len(dofs)) if K[i, i] != 0.0]
+        el_law.append(LAW_IDS["linear"])
+        el_par.append(len(par))
+        for i in keep:
+            par.extend([K[i, i], 0.0])
+            L_rows.append([(red.index[(e.name, dofs[i])], 1.0, -1, _DOF[dofs[i]])])
+            X_rows.append([])
+        el_state.append(ns)
+        el_row.append(len(L_rows))
+    return dict(el_law=el_law, el_row=el_row, el_par=el_par, el_state=el_state, par=par,
+                L_rows=L_rows, X_rows=X_rows, ns=ns, elements=elements)
+
+
+def _mass_band(red, Tp, body_list, ct_names):
+    """The constant mass matrix T′ᵀ M_b T′, its reverse Cuthill–McKee order (with the contact
+    bodies' m_var t tᵀ pattern) and its band storage in that order; the index in b of every
+    body's degrees of freedom."""
+    nb, nq = Tp.shape
+    Mb = np.zeros(nb)
+    body_dof = -np.ones((len(body_list), 5), dtype=np.int64)
+    for bi, b in enumerate(body_list):
+        for d in b.dofs:
+            i = red.index[(b.name, d)]
+            body_dof[bi, _DOF[d]] = i
+            Mb[i] = {"y": b.mass, "z": b.mass, "roll": b.inertia[0],
+                     "pitch": b.inertia[1], "yaw": b.inertia[2]}[d]
+    M0 = Tp.T @ (Mb[:, None] * Tp)
+    pattern = np.abs(M0) > 0
+    for name in ct_names:
+        t_row = Tp[red.index[(name, "y")]]
+        nz = np.flatnonzero(t_row)
+        pattern[np.ix_(nz, nz)] = True
+    perm = np.asarray(scipy.sparse.csgraph.reverse_cuthill_mckee(
+        scipy.sparse.csr_matrix(pattern.astype(float)), symmetric_mode=True),
+        dtype=np.int64)
+    iperm = np.empty(nq, dtype=np.int64)
+    iperm[perm] = np.arange(nq)
+    Pp = pattern[np.ix_(perm, perm)]
+    r_, c_ = np.nonzero(Pp)
+    bw = int(np.max(np.abs(r_ - c_))) if r_.size else 0
+    Mp = M0[np.ix_(perm, perm)]
+    mband = np.zeros((nq, bw + 1))
+    for i in range(nq):
+        for k in range(min(bw, i) + 1):
+            mband[i, k] = Mp[i, i - k]
+    return body_dof, M0, mband, bw, perm, iperm
+
+
+def _solid_flags(desc, bodies, ct_names, solid):
+    """Per contact body: solid axle (given, or the description's running gears, or
+    ``body.kind == "wheelset"``)."""
+    if solid is None:
+        gears = getattr(desc, "running_gears", None)
+        stations = [bodies[n].station for n in ct_names]
+        if gears is not None and all(s is not None and s < len(gears) for s in stations):
+            solid = tuple(gears[s].wheels == "solid" for s in stations)
+        else:
+            solid = tuple(bodies[n].kind == "wheelset" for n in ct_names)
+    if len(solid) != len(ct_names):
+        raise InputError("solid", f"got {len(solid)} flags for {len(ct_names)} contact "
+                         "bodies")
+    return solid
+
+
+def _marker_x(conn, body_name, bodies):
+    """Track position along the train of the marker of ``conn`` on ``body_name``."""
+    bod = bodies[body_name]
+    if body_name == conn.body_a and conn.marker_a:
+        return bod.x + bod.marker(conn.marker_a).x
+    if body_name == conn.body_b and conn.body_b != TRACK and conn.marker_b:
+        return bod.x + bod.marker(conn.marker_b).x
+    return None
+
+
 class _Gears:
     """What the integrator reads as ``system.train``: the number of contact bodies."""
 
@@ -197,201 +433,33 @@ class TopologySystem:
         nq = red.T.shape[1]
         rows_of = {i: key for key, i in red.index.items()}
         self._row_names = [f"{b} {d}" for b, d in (rows_of[i] for i in range(nb))]
-        contact_rows = {}
-        for c in topo.constraints:
-            if c.kind != "contact":
-                continue
-            bodies = {b for (b, _), _ in c.terms}
-            elim = [(b, d) for (b, d), _ in c.terms if d in ("z", "roll")]
-            if len(bodies) != 1 or len(elim) != 1:
-                raise ModelError(f"contact constraint {c.name!r}: expected one body's z or "
-                                 "roll (and its lateral displacement)")
-            contact_rows[elim[0]] = c.name
-        ct_names = sorted({b for b, _ in contact_rows},
-                          key=lambda n: [b.name for b in topo.bodies].index(n))
-        for name in ct_names:
-            for dd in ("y", "z", "roll", "yaw"):
-                if (name, dd) not in red.index:
-                    raise ModelError(f"contact body {name!r} needs the degree of freedom {dd}")
-            for dd in ("z", "roll"):
-                if (name, dd) not in contact_rows:
-                    raise ModelError(f"contact body {name!r}: its {dd} is not given by a "
-                                     "contact constraint")
+        ct_names, elim_rows, A, Tp = _contact_structure(red)
         self.contact_bodies = tuple(ct_names)
-        elim_rows = np.array(sorted(red.index[k] for k in contact_rows), dtype=np.int64)
-        A = self._constraint_matrix(topo, red.index)
-        # the eliminated rows must appear in their own contact constraint only
-        contact_ci = [i for i, c in enumerate(topo.constraints) if c.kind == "contact"]
-        others = np.setdiff1d(np.arange(A.shape[0]), contact_ci)
-        if elim_rows.size and np.any(A[np.ix_(others, elim_rows)] != 0.0):
-            raise ModelError("a contact body's z or roll appears in another constraint or "
-                             "coordinate; the topology kernel eliminates them by the contact "
-                             "geometry")
-        Tp = np.array(red.T, dtype=float)
-        Tp[elim_rows] = 0.0
         self._Tp = Tp
 
-        # --- frame points, pairs, offsets -------------------------------------------------
-        points: dict[float, int] = {}
-
-        def point(xpos):
-            key = round(float(xpos), 9)
-            if key not in points:
-                points[key] = len(points)
-            return points[key]
-
+        # --- frame points, pairs, offsets of the multi-body constraint rows ---------------
         bodies = {b.name: b for b in topo.bodies}
         body_list = list(topo.bodies)
-        pairs: dict[tuple, int] = {}
-
-        def pair(body_name, xm):
-            bod = bodies[body_name]
-            if abs(xm - bod.x) < 1e-9:
-                return -1
-            key = (body_name, round(float(xm), 9))
-            if key not in pairs:
-                pairs[key] = len(pairs)
-            return pairs[key]
-
+        frames = _Frames(bodies)
         for b in body_list:
-            point(b.x)
-        # constraint and coordinate rows over several bodies: written in the first body's frame
-        terms_rows = [c.terms for c in topo.constraints] + [c.terms for c in topo.coordinates]
-        off_rows, off_terms = [], []
-        for r, terms in enumerate(terms_rows):
-            ref = bodies[terms[0][0][0]].x
-            tl = [(pair(b, ref), _DOF[d], coef) for (b, d), coef in terms]
-            tl = [t for t in tl if t[0] >= 0 and t[1] in (0, 2, 4)]
-            if tl:
-                off_rows.append(r)
-                off_terms.append(tl)
-        G = np.zeros((nb, len(off_rows)))
-        if off_rows:
-            E = np.zeros((A.shape[0], len(off_rows)))
-            E[off_rows, np.arange(len(off_rows))] = 1.0
-            G = -np.linalg.solve(A, E)
-            G[np.abs(G) < 1e-14 * max(1.0, np.abs(G).max())] = 0.0
-            G[elim_rows] = 0.0
+            frames.point(b.x)
+        off_terms, G = _offsets(topo, bodies, frames, A, elim_rows, nb)
 
-        # --- elements over the body degrees of freedom -------------------------------------
-        eye = Reduction(topo, red.index, np.eye(nb), np.zeros((nb, topo.n_inputs)), red.names,
-                        red.units, red.semi_gauge)
-        topo_full = dataclasses.replace(topo, bodies=tuple(
-            dataclasses.replace(b, markers=tuple(dataclasses.replace(m, roll="body")
-                                                 for m in b.markers)) for b in topo.bodies))
-        eye_full = Reduction(topo_full, red.index, np.eye(nb), np.zeros((nb, topo.n_inputs)),
-                             red.names, red.units, red.semi_gauge)
-        ctx = BuildContext(eye, con, model.geometry, None, ())
-        ctx_full = BuildContext(eye_full, con, model.geometry, None, ())
-        el_law, el_row, el_par, el_state, par = [], [0], [], [], []
-        L_rows, X_rows = [], []
-        self._elements = []
-        ns = 0
-        for conn in topo.connections:
-            kind = KINDS[conn.kind]
-            if kind.law == "wheel_rail_contact":
-                continue
-            if kind.law not in LAW_IDS:
-                raise InputError(f"{conn.path or conn.name}.kind", f"{conn.kind!r} has no "
-                                 "compiled law on the topology kernel")
-            els = kind.build(conn, ctx)
-            els_full = KINDS[conn.kind].build(dataclasses.replace(conn), ctx_full)
-            for e, ef in zip(els, els_full):
-                el_law.append(LAW_IDS[kind.law])
-                el_par.append(len(par))
-                par.extend(law_parameters(e, conn.params, kind.law))
-                el_state.append(ns)
-                ns += LAW_STATES[kind.law]
-                for i in range(len(e.local)):
-                    row = []
-                    for col in np.flatnonzero(e.J[i]):
-                        bname, dname = rows_of[col]
-                        xm = self._marker_x(conn, bname, bodies)
-                        row.append((int(col), float(e.J[i, col]),
-                                    pair(bname, xm) if xm is not None else -1, _DOF[dname]))
-                    L_rows.append(row)
-                    extra = ef.J[i] - e.J[i]
-                    X_rows.append([(int(c), float(extra[c])) for c in np.flatnonzero(extra)])
-                el_row.append(len(L_rows))
-                self._elements.append((conn, e))
-        # stiffness of a body on its own degrees of freedom (the model's body elements, e.g.
-        # the carbody's gravitational roll stiffness −m g h of [model] carbody_gravity_roll):
-        # a linear element on those degrees of freedom (linear in φ, where the Talgo kernel
-        # applies m g h sin φ with the frame's specific force: equal to first order)
-        for e in model.elements:
-            if e.kind != "body" or e.stiffness is None or not np.any(e.stiffness):
-                continue
-            K = np.asarray(e.stiffness, float)
-            if np.any(K - np.diag(np.diag(K))):
-                raise ModelError(f"body {e.name!r}: only a diagonal stiffness of a body on its "
-                                 "own degrees of freedom is on the topology kernel")
-            bod = bodies[e.name]
-            dofs = [d for d in BODY_DOFS if d in bod.dofs and np.any(red.T[red.index[(e.name, d)]])]
-            keep = [i for i in range(len(dofs)) if K[i, i] != 0.0]
-            el_law.append(LAW_IDS["linear"])
-            el_par.append(len(par))
-            for i in keep:
-                par.extend([K[i, i], 0.0])
-                L_rows.append([(red.index[(e.name, dofs[i])], 1.0, -1, _DOF[dofs[i]])])
-                X_rows.append([])
-            el_state.append(ns)
-            el_row.append(len(L_rows))
+        tab = _element_table(model, red, con, bodies, frames)
+        el_law, el_row, el_par, el_state, par = (tab[k] for k in ("el_law", "el_row", "el_par",
+                                                                 "el_state", "par"))
+        L_rows, X_rows, ns = tab["L_rows"], tab["X_rows"], tab["ns"]
+        self._elements = tab["elements"]
         self.n_internal = ns
         n_el = len(el_law)
 
-        # pairs -> points
-        pair_b, pair_m, pair_mid, pair_h = [], [], [], []
-        for (bname, xm), k in sorted(pairs.items(), key=lambda kv: kv[1]):
-            bod = bodies[bname]
-            pair_b.append(point(bod.x))
-            pair_m.append(point(xm))
-            pair_mid.append(point(0.5 * (bod.x + xm)))
-            pair_h.append(bod.height)
-        pt_x = np.zeros(len(points))
-        for key, i in points.items():
-            pt_x[i] = key
+        pair_b, pair_m, pair_mid, pair_h, pt_x = frames.arrays()
 
-        # --- mass ------------------------------------------------------------------------
-        Mb = np.zeros(nb)
-        body_dof = -np.ones((len(body_list), 5), dtype=np.int64)
-        for bi, b in enumerate(body_list):
-            for d in b.dofs:
-                i = red.index[(b.name, d)]
-                body_dof[bi, _DOF[d]] = i
-                Mb[i] = {"y": b.mass, "z": b.mass, "roll": b.inertia[0],
-                         "pitch": b.inertia[1], "yaw": b.inertia[2]}[d]
-        M0 = Tp.T @ (Mb[:, None] * Tp)
+        body_dof, M0, mband, bw, perm, iperm = _mass_band(red, Tp, body_list, ct_names)
         self.M0 = M0
-        pattern = np.abs(M0) > 0
-        for name in ct_names:
-            t_row = Tp[red.index[(name, "y")]]
-            nz = np.flatnonzero(t_row)
-            pattern[np.ix_(nz, nz)] = True
-        perm = np.asarray(scipy.sparse.csgraph.reverse_cuthill_mckee(
-            scipy.sparse.csr_matrix(pattern.astype(float)), symmetric_mode=True),
-            dtype=np.int64)
-        iperm = np.empty(nq, dtype=np.int64)
-        iperm[perm] = np.arange(nq)
-        Pp = pattern[np.ix_(perm, perm)]
-        r_, c_ = np.nonzero(Pp)
-        bw = int(np.max(np.abs(r_ - c_))) if r_.size else 0
-        Mp = M0[np.ix_(perm, perm)]
-        mband = np.zeros((nq, bw + 1))
-        for i in range(nq):
-            for k in range(min(bw, i) + 1):
-                mband[i, k] = Mp[i, i - k]
 
         # --- contact ---------------------------------------------------------------------
-        if solid is None:
-            gears = getattr(desc, "running_gears", None)
-            stations = [bodies[n].station for n in ct_names]
-            if gears is not None and all(s is not None and s < len(gears) for s in stations):
-                solid = tuple(gears[s].wheels == "solid" for s in stations)
-            else:
-                solid = tuple(bodies[n].kind == "wheelset" for n in ct_names)
-        if len(solid) != len(ct_names):
-            raise InputError("solid", f"got {len(solid)} flags for {len(ct_names)} contact "
-                             "bodies")
+        solid = _solid_flags(desc, bodies, ct_names, solid)
         geo = model.geometry
         self.table = None
         tab_x0, tab_dx, tab_c = 0.0, 1.0, np.zeros((4, 1, 19))
@@ -473,7 +541,7 @@ class TopologySystem:
             trk_dcross=np.ascontiguousarray(ka[4], dtype=float),
             trk_heading0=np.ascontiguousarray(ka[5], dtype=float),
             trk_contact_distance=float(ka[6]),
-            body_pt=np.array([point(b.x) for b in body_list], dtype=np.int64),
+            body_pt=np.array([frames.point(b.x) for b in body_list], dtype=np.int64),
             body_dof=body_dof, body_mass=np.array([b.mass for b in body_list], dtype=float),
             body_inertia=np.array([b.inertia for b in body_list], dtype=float),
             body_gyro=np.array([b.spin_inertia / b.wheel_radius if b.spin_inertia > 0 else 0.0
@@ -502,12 +570,12 @@ class TopologySystem:
             w_sdot=np.zeros(max(ns, 1)), w_Q=np.zeros(nq), w_acc=np.zeros(nq),
             w_B=np.zeros((nq, bw + 1)), w_b=np.zeros(nb), w_bd=np.zeros(nb),
             w_boffdd=np.zeros(nb), w_F=np.zeros(nb), w_Fr=np.zeros(nb),
-            w_off=np.zeros(max(len(off_rows), 1)), w_offd=np.zeros(max(len(off_rows), 1)),
-            w_offdd=np.zeros(max(len(off_rows), 1)),
-            w_delta=np.zeros((max(len(pairs), 1), 5)),
-            w_deltad=np.zeros((max(len(pairs), 1), 5)),
-            w_deltadd=np.zeros((max(len(pairs), 1), 5)),
-            w_ps=np.zeros(len(points)), w_ang=np.zeros((6, len(points))),
+            w_off=np.zeros(max(len(off_terms), 1)), w_offd=np.zeros(max(len(off_terms), 1)),
+            w_offdd=np.zeros(max(len(off_terms), 1)),
+            w_delta=np.zeros((max(len(frames.pairs), 1), 5)),
+            w_deltad=np.zeros((max(len(frames.pairs), 1), 5)),
+            w_deltadd=np.zeros((max(len(frames.pairs), 1), 5)),
+            w_ps=np.zeros(pt_x.size), w_ang=np.zeros((6, pt_x.size)),
             w_d=np.zeros(max_local), w_dd=np.zeros(max_local), w_f=np.zeros(max_local),
             w_ct=np.zeros((max(n_ct, 1), 18)), w_gval=np.zeros(19), w_gder=np.zeros(19),
             w_wk=np.zeros(32), w_N=np.zeros((max(n_ct, 1), 2)),
@@ -637,16 +705,6 @@ class TopologySystem:
             for key, coef in terms:
                 A[r, index[key]] += coef
         return A
-
-    @staticmethod
-    def _marker_x(conn, body_name, bodies):
-        """Track position along the train of the marker of ``conn`` on ``body_name``."""
-        bod = bodies[body_name]
-        if body_name == conn.body_a and conn.marker_a:
-            return bod.x + bod.marker(conn.marker_a).x
-        if body_name == conn.body_b and conn.body_b != TRACK and conn.marker_b:
-            return bod.x + bod.marker(conn.marker_b).x
-        return None
 
     # -- kernel calls --------------------------------------------------------------------
     def reset(self):
