@@ -68,7 +68,9 @@ def test_same_quasi_static_curving_on_R1500():
     angles within 0.02 mrad; instantaneously within 0.1 mm / 0.1 mrad (the third rodal, between
     its flanges, still swings slowly by 0.3 mm there, so the two runs differ by a small phase);
     the wheels' vertical and lateral forces within 1 % of the static wheel load at every
-    output point."""
+    output point. (In the entry transition they differ by more, up to 1.8 mm: the Talgo
+    kernel's guidance yaw offset there, test_guidance_yaw_on_a_transition_is_the_chord_
+    geometry.)"""
     tr = train(restrained=True)
     track = load_track(EXAMPLES / "curve_R1500.toml")
     ref = NonlinearSystem(tr, track, 50.0, rear_position=120.0)
@@ -123,3 +125,41 @@ def test_bogie_car_curving_balances_the_frame_loads():
     assert lateral == pytest.approx(mass * a_nc, rel=0.03)
     u = gears[:, 4]                                  # wheelsets rear to front
     assert np.all(u < 0) and u[1] < u[0] and u[3] < u[2]
+
+
+def test_guidance_yaw_on_a_transition_is_the_chord_geometry():
+    """Cars standing as exact chords of the R1500 entry clothoid (both ends of every car on
+    the track centre line; κ′ = 1/(1500 · 120) 1/m²): the rodal yaw relative to the track is
+    the bisector of the two chords, κ′a²/6 for an inner rodal and, with the end guidance
+    ψ_1 = (3/2)β_1 − (1/2)β_2 (eq. 5.3-5.4), −κ′a²/3 at the ends (small-angle geometry:
+    a chord's heading is the mean of the track heading over it). The topology kernel (each
+    body in its own frame, the frames' offsets by Simpson's rule, exact on clothoids) gives
+    them to 1e-6; the Talgo kernel's chord form of the offset ψ0 (eq. 5.28-5.29) gives ±κ′a²/4
+    (0.08 mrad more on this clothoid, zero on arcs and straights; docs/findings.md)."""
+    from scipy.integrate import quad
+    from raildyn.track.alignment import angles_by_distance
+    tr = train()
+    track = load_track(EXAMPLES / "curve_R1500.toml")
+    rear = 225.0                                     # the whole set on the clothoid 200-320 m
+    top = TopologySystem(assemble_talgo(tr), track, 38.0, rear_position=rear, contact="joly")
+    ref = NonlinearSystem(tr, track, 38.0, rear_position=rear, contact="joly")
+    ka = top.alignment.kernel_arrays()
+
+    def heading(s):
+        return angles_by_distance(np.atleast_1d(float(s)), *ka)[2, 0]
+    n, a = tr.n_rodales, tr.cars[0].length
+    cars = [b.x for b in top.reduction.topology.bodies if b.kind == "car"]
+    names = top.model.coordinate_names
+    q = np.zeros(top.ndof)
+    for j in range(n):            # y_j: car j's rear (the last car's front) in the car's frame
+        s_c = rear + cars[min(j, n - 2)]
+        q[names.index(f"y{j + 1}")] = quad(lambda s: heading(s) - heading(s_c), s_c,
+                                           rear + j * a)[0]
+    psi = top.diagnostics(0.0, top.pack(q, np.zeros_like(q)))[2][:, 2]
+    kappa1 = 1.0 / (1500.0 * 120.0)
+    exact = np.full(n, kappa1 * a * a / 6.0)
+    exact[[0, -1]] = -kappa1 * a * a / 3.0
+    np.testing.assert_allclose(psi, exact, rtol=1e-6)
+    zero = np.zeros(ref.ndof)                        # the Talgo kernel's chords: y_j = 0
+    psi_ref = ref.diagnostics(0.0, ref.pack(zero, zero))[2][:, 2]
+    np.testing.assert_allclose(np.abs(psi_ref), kappa1 * a * a / 4.0, rtol=1e-3)
