@@ -25,6 +25,7 @@ from raildyn.model.topology import (
     Marker,
     Topology,
     eliminate,
+    point_terms,
 )
 from raildyn.model.track_inputs import track_rows
 from raildyn.simulation import static_equilibrium
@@ -58,90 +59,161 @@ def straight_track(length=2000.0):
                         "segments": [{"type": "straight", "length": length}]})
 
 
+def _contact_data():
+    base = talgo_train()
+    con = dataclasses.replace(base.contact, f11=6.5e6)
+    return con, joly_geometry(con.gamma0, con.e0, con.r0, con.rho_wheel, con.rho_rail)
+
+
+_C5 = ("y", "z", "roll", "pitch", "yaw")
+
+
+def _own_coordinates(body, dofs=_C5):
+    return [Coordinate(f"{body.name} {d}", (((body.name, d), 1.0),), "m" if d in "yz" else "rad")
+            for d in dofs]
+
+
+def _bogie(k, x, first_station, n_stations, con, geo, damping):
+    """Bogie ``k`` (1-based) centred at x along the train with two solid wheelsets 2.5 m apart:
+    its bodies, primary connections, contact constraints and coordinates."""
+    hb = 0.6
+    bm = [Marker("bolster", 0.0, 0.0, 0.9 - hb), Marker("yaw L", 2.0, 1.3, 0.0),
+          Marker("yaw R", 2.0, -1.3, 0.0)]
+    for a, xa in (("1", -1.25), ("2", 1.25)):
+        for side, y in (("L", 1.0), ("R", -1.0)):
+            bm.append(Marker(f"box {a}{side}", xa, y, con.r0 - hb))
+    bogie = Body(f"bogie {k}", "bogie", 3.0e3, (2.0e3, 3.0e3, 3.5e3), markers=tuple(bm), x=x,
+                 height=hb)
+    bodies, conns, cons, coords = [bogie], [], [], _own_coordinates(bogie)
+    for i, (a, xa) in enumerate((("1", -1.25), ("2", 1.25))):
+        j = first_station + i
+        ws = Body(f"wheelset {j + 1}", "wheelset", 1.5e3, (800.0, 0.0, 800.0),
+                  dofs=("y", "z", "roll", "yaw"),
+                  markers=(Marker("box L", 0.0, 1.0, 0.0), Marker("box R", 0.0, -1.0, 0.0)),
+                  station=j, x=x + xa, height=con.r0, spin_inertia=120.0, wheel_radius=con.r0)
+        bodies.append(ws)
+        rows = track_rows(j, n_stations, geo, con.e0, con.r0)
+        cons.append(Constraint(f"contact {j + 1} vertical", (((ws.name, "z"), 1.0),),
+                               rows["level"], kind="contact"))
+        cons.append(Constraint(f"contact {j + 1} roll", (((ws.name, "roll"), 1.0),
+                                                          ((ws.name, "y"), -geo.roll_slope)),
+                               rows["theta"], kind="contact"))
+        coords += _own_coordinates(ws, ("y", "yaw"))
+        conns.append(Connection(f"contact {j + 1}", "wheel_rail_contact", ws.name, "",
+                                "track", station=j))
+        for side in ("L", "R"):
+            conns.append(Connection(
+                f"primary {j + 1}{side}", "spring_damper", bogie.name, f"box {a}{side}",
+                ws.name, f"box {side}", params=check_params("spring_damper", dict(
+                    kx=1.0e7, ky=5.0e6, kz=1.0e6, cz=1.0e4 * damping), "p")))
+    return bodies, conns, cons, coords
+
+
+def _secondary(car, car_marker, bogie, k, damping, dampers):
+    """Air-spring pair, anti-roll bar, bump stop and (optionally) yaw and lateral dampers
+    between a carbody marker and a bogie's bolster."""
+    conns = [Connection(f"secondary {k}", "air_spring_pair", car.name, car_marker, bogie.name,
+                        "bolster", params=check_params("air_spring_pair", dict(
+                            lateral_stiffness=1.5e5, lateral_damping=1e4 * damping,
+                            vertical_stiffness=3e5, vertical_damping=2e4 * damping,
+                            semi_spacing=1.0), "s")),
+             Connection(f"anti-roll bar {k}", "anti_roll_bar", car.name, car_marker,
+                        bogie.name, "bolster",
+                        params=check_params("anti_roll_bar", dict(k_roll=1.0e6), "a")),
+             Connection(f"bump stop {k}", "bump_stop", car.name, car_marker, bogie.name,
+                        "bolster", params=check_params(
+                            "bump_stop", dict(clearance=0.03, stiffness=5e6), "b"))]
+    if dampers:
+        for side in ("L", "R"):
+            conns.append(Connection(
+                f"yaw damper {k}{side}", "series_damper", car.name, f"{car_marker} yaw {side}",
+                bogie.name, f"yaw {side}", params=check_params(
+                    "series_damper", dict(axis="x", series_stiffness=5e6, damping=2e5,
+                                          blow_off_force=8e3, blow_off_damping=1e4), "y")))
+        conns.append(Connection(
+            f"lateral damper {k}", "series_damper", car.name, car_marker, bogie.name,
+            "bolster", params=check_params(
+                "series_damper", dict(axis="y", series_stiffness=3e6, damping=3e4), "l")))
+    return conns
+
+
+def _car_markers(name, x, hc):
+    out = [Marker(name, x, 0.0, 0.9 - hc)]
+    for side, y in (("L", 1.3), ("R", -1.3)):
+        out.append(Marker(f"{name} yaw {side}", x + 2.0, y, 0.6 - hc))
+    return out
+
+
+def _model(name, bodies, conns, cons, coords, n_stations, con, geo):
+    topo = Topology(tuple(bodies), tuple(conns), tuple(cons), tuple(coords), n_stations)
+    desc = SimpleNamespace(name=name, contact=con, nonlinear=NonlinearData(),
+                           options=ModelOptions())
+    return model_from_topology(desc, topo, contact=con, geometry=geo,
+                               solid=(True,) * n_stations, gravity=9.81)
+
+
 def bogie_car(damping=1.0, dampers=True):
     """A conventional car on two bogies with two solid wheelsets each, built with the topology
     API: primary spring–dampers per axlebox, secondary air-spring pairs, anti-roll bars,
     yaw dampers (series, axis x) and lateral dampers (series, axis y), lateral bump stops with
     a 30 mm clearance. Representative parameters (not a particular vehicle)."""
-    base = talgo_train()
-    con = dataclasses.replace(base.contact, f11=6.5e6)
-    geo = joly_geometry(con.gamma0, con.e0, con.r0, con.rho_wheel, con.rho_rail)
-    hc, hb = 1.7, 0.6                  # heights above the rail of car and bogie centres [m]
-    xc = 10.75                         # car centre from the rear wheelset [m]
-    car_m = [Marker("front bolster", 9.5, 0.0, 0.9 - hc),
-             Marker("rear bolster", -9.5, 0.0, 0.9 - hc)]
-    for side, y in (("L", 1.3), ("R", -1.3)):
-        for name, x in (("front", 9.5), ("rear", -9.5)):
-            car_m.append(Marker(f"{name} yaw {side}", x + 2.0, y, 0.6 - hc))
-    car = Body("car 1", "carbody", 40e3, (1.0e5, 2.0e6, 2.0e6), markers=tuple(car_m), x=xc,
-               height=hc)
-    bodies, conns, cons, coords = [car], [], [], []
-    c5 = ("y", "z", "roll", "pitch", "yaw")
-    coords += [Coordinate(f"car {d}", (((car.name, d), 1.0),), "m" if d in "yz" else "rad")
-               for d in c5]
-    j = 0
+    con, geo = _contact_data()
+    hc, xc = 1.7, 10.75          # car centre height above the rail, from the rear wheelset [m]
+    car = Body("car 1", "carbody", 40e3, (1.0e5, 2.0e6, 2.0e6), markers=tuple(
+        _car_markers("rear bolster", -9.5, hc) + _car_markers("front bolster", 9.5, hc)),
+        x=xc, height=hc)
+    bodies, conns, cons, coords = [car], [], [], _own_coordinates(car)
     for k, (name, xb) in enumerate((("rear", -9.5), ("front", 9.5))):
-        bm = [Marker("bolster", 0.0, 0.0, 0.9 - hb), Marker("yaw L", 2.0, 1.3, 0.0),
-              Marker("yaw R", 2.0, -1.3, 0.0)]
-        for a, xa in (("1", -1.25), ("2", 1.25)):
-            for side, y in (("L", 1.0), ("R", -1.0)):
-                bm.append(Marker(f"box {a}{side}", xa, y, con.r0 - hb))
-        bogie = Body(f"bogie {k + 1}", "bogie", 3.0e3, (2.0e3, 3.0e3, 3.5e3), markers=tuple(bm),
-                     x=xc + xb, height=hb)
-        bodies.append(bogie)
-        coords += [Coordinate(f"bogie {k + 1} {d}", (((bogie.name, d), 1.0),),
-                              "m" if d in "yz" else "rad") for d in c5]
-        conns.append(Connection(f"secondary {k + 1}", "air_spring_pair", car.name,
-                                f"{name} bolster", bogie.name, "bolster", params=check_params(
-                                    "air_spring_pair", dict(
-                                        lateral_stiffness=1.5e5, lateral_damping=1e4 * damping,
-                                        vertical_stiffness=3e5, vertical_damping=2e4 * damping,
-                                        semi_spacing=1.0), "s")))
-        conns.append(Connection(f"anti-roll bar {k + 1}", "anti_roll_bar", car.name,
-                                f"{name} bolster", bogie.name, "bolster",
-                                params=check_params("anti_roll_bar", dict(k_roll=1.0e6), "a")))
-        conns.append(Connection(f"bump stop {k + 1}", "bump_stop", car.name, f"{name} bolster",
-                                bogie.name, "bolster", params=check_params(
-                                    "bump_stop", dict(clearance=0.03, stiffness=5e6), "b")))
-        if dampers:
-            for side in ("L", "R"):
-                conns.append(Connection(
-                    f"yaw damper {k + 1}{side}", "series_damper", car.name,
-                    f"{name} yaw {side}", bogie.name, f"yaw {side}", params=check_params(
-                        "series_damper", dict(axis="x", series_stiffness=5e6, damping=2e5,
-                                              blow_off_force=8e3, blow_off_damping=1e4), "y")))
-            conns.append(Connection(
-                f"lateral damper {k + 1}", "series_damper", car.name, f"{name} bolster",
-                bogie.name, "bolster", params=check_params(
-                    "series_damper", dict(axis="y", series_stiffness=3e6, damping=3e4), "l")))
-        for a, xa in (("1", -1.25), ("2", 1.25)):
-            ws = Body(f"wheelset {j + 1}", "wheelset", 1.5e3, (800.0, 0.0, 800.0),
-                      dofs=("y", "z", "roll", "yaw"),
-                      markers=(Marker("box L", 0.0, 1.0, 0.0), Marker("box R", 0.0, -1.0, 0.0)),
-                      station=j, x=xc + xb + xa, height=con.r0, spin_inertia=120.0,
-                      wheel_radius=con.r0)
-            bodies.append(ws)
-            rows = track_rows(j, 4, geo, con.e0, con.r0)
-            cons.append(Constraint(f"contact {j + 1} vertical", (((ws.name, "z"), 1.0),),
-                                   rows["level"], kind="contact"))
-            cons.append(Constraint(f"contact {j + 1} roll", (((ws.name, "roll"), 1.0),
-                                                              ((ws.name, "y"), -geo.roll_slope)),
-                                   rows["theta"], kind="contact"))
-            coords += [Coordinate(f"wheelset {j + 1} y", (((ws.name, "y"), 1.0),)),
-                       Coordinate(f"wheelset {j + 1} yaw", (((ws.name, "yaw"), 1.0),), "rad")]
-            conns.append(Connection(f"contact {j + 1}", "wheel_rail_contact", ws.name, "",
-                                    "track", station=j))
-            for side in ("L", "R"):
-                conns.append(Connection(
-                    f"primary {j + 1}{side}", "spring_damper", bogie.name, f"box {a}{side}",
-                    ws.name, f"box {side}", params=check_params("spring_damper", dict(
-                        kx=1.0e7, ky=5.0e6, kz=1.0e6, cz=1.0e4 * damping), "p")))
-            j += 1
-    topo = Topology(tuple(bodies), tuple(conns), tuple(cons), tuple(coords), 4)
-    desc = SimpleNamespace(name="bogie car", contact=con, nonlinear=NonlinearData(),
-                           options=ModelOptions())
-    return model_from_topology(desc, topo, contact=con, geometry=geo, solid=(True,) * 4,
-                               gravity=9.81)
+        b, c, k_, q = _bogie(k + 1, xc + xb, 2 * k, 4, con, geo, damping)
+        bodies += b
+        cons += k_
+        coords += q
+        conns += _secondary(car, f"{name} bolster", b[0], k + 1, damping, dampers) + c
+    return _model("bogie car", bodies, conns, cons, coords, 4, con, geo)
+
+
+def jakobs_pair(damping=1.0, dampers=True):
+    """Two carbodies articulated (spherical joint) above a shared middle bogie, on three
+    bogies with two solid wheelsets each (a Jakobs set's unit): the rear car has its own five
+    coordinates, the front car only its rotations (its articulation point follows the rear
+    car's front end); secondary suspension from each bogie to the car(s) above it, an
+    inter-car rotational spring–damper at the joint. Representative parameters."""
+    con, geo = _contact_data()
+    hc, a = 1.7, 18.7                  # car height above the rail, articulation spacing [m]
+    x0 = 1.25
+    cars = []
+    for k in range(2):
+        xc = x0 + (k + 0.5) * a
+        markers = [Marker("rear", -0.5 * a, 0.0, 0.9 - hc), Marker("front", 0.5 * a, 0.0,
+                                                                  0.9 - hc)]
+        markers += _car_markers("rear bolster", -0.5 * a + (0.0 if k == 0 else 1.0), hc)
+        markers += _car_markers("front bolster", 0.5 * a - (1.0 if k == 0 else 0.0), hc)
+        cars.append(Body(f"car {k + 1}", "carbody", 30e3, (0.8e5, 1.5e6, 1.5e6),
+                         markers=tuple(markers), x=xc, height=hc))
+    bodies, conns, cons = list(cars), [], []
+    coords = _own_coordinates(cars[0]) + _own_coordinates(cars[1], ("roll", "pitch", "yaw"))
+    for axis in ("y", "z"):
+        cons.append(Constraint(f"articulation {axis}", point_terms(cars[0], "front", axis)
+                               + tuple((key, -v) for key, v in
+                                       point_terms(cars[1], "rear", axis))))
+    sec = [(cars[0], "rear bolster"), None, (cars[1], "front bolster")]
+    for k in range(3):
+        b, c, k_, q = _bogie(k + 1, x0 + k * a, 2 * k, 6, con, geo, damping)
+        bodies += b
+        cons += k_
+        coords += q
+        conns += c
+        if k == 1:      # the shared bogie carries both cars, 1 m either side of the joint
+            conns += _secondary(cars[0], "front bolster", b[0], 21, damping, False)
+            conns += _secondary(cars[1], "rear bolster", b[0], 22, damping, False)
+        else:
+            conns += _secondary(*sec[k], b[0], k + 1, damping, dampers)
+    conns.append(Connection("inter-car", "rotational_spring_damper", cars[1].name, "rear",
+                            cars[0].name, "front", params=check_params(
+                                "rotational_spring_damper", dict(
+                                    k_yaw=1e6, k_roll=5e5, c_yaw=2e5 * damping,
+                                    c_roll=2e4 * damping), "i")))
+    return _model("Jakobs pair", bodies, conns, cons, coords, 6, con, geo)
 
 
 def central_jacobian(system, t, x, h=1e-7):
@@ -294,17 +366,21 @@ def _linearisation_error(model, **kw):
     return system, x0, J[np.ix_(order, order)], A, Jc[np.ix_(order, order)]
 
 
-@pytest.mark.parametrize("which", ["talgo", "talgo gravity roll", "bogie car"])
+@pytest.mark.parametrize("which", ["talgo", "talgo gravity roll", "bogie car", "jakobs"])
 def test_linearisation_on_straight_track_is_the_linear_model(which):
     """With Joly's geometry and Kalker's linear law the Jacobian of the kernel's right-hand
     side at the static equilibrium equals the linear state matrix A(V) of the same model
     (central differences, h = 1e-7): the Talgo set (restrained ends) and a conventional car on
     two bogies with solid wheelsets, series yaw and lateral dampers; the Talgo set with the
     carbodies' gravitational roll stiffness −m g h ([model] carbody_gravity_roll, carried as a
-    linear element on the carbody roll). The system's own forward
+    linear element on the carbody roll); two carbodies articulated above a shared bogie (a
+    Jakobs unit: a joint constraint between carbodies, the front car's lateral and vertical
+    from the rear car's). The system's own forward
     -difference Jacobian (coloured, within its band) agrees too."""
-    model = (bogie_car() if which == "bogie car"
-             else assemble_talgo(talgo_train(gravity_roll=which.endswith("roll"))))
+    # (the Jakobs unit without its series dampers: with them, see
+    # test_series_dampers_carry_no_static_load)
+    model = {"bogie car": bogie_car, "jakobs": lambda: jakobs_pair(dampers=False)}.get(
+        which, lambda: assemble_talgo(talgo_train(gravity_roll=which.endswith("roll"))))()
     system, _, J, A, Jc = _linearisation_error(model)
     if which.endswith("roll"):      # the term is there: A differs from the option off
         A_off = state_matrix(assemble_talgo(talgo_train()), V)
@@ -321,11 +397,12 @@ def test_linearisation_on_straight_track_is_the_linear_model(which):
         assert np.max(np.abs(state_matrix(model, 2 * V) - A)) > 1e3 * np.max(err)
 
 
-@pytest.mark.parametrize("which", ["talgo", "bogie car"])
+@pytest.mark.parametrize("which", ["talgo", "bogie car", "jakobs"])
 def test_static_wheel_loads_sum_to_the_weight(which):
     """In the kernel's static equilibrium (tabulated contact) the wheels' vertical forces sum to
     the train's weight and equal the linear model's static axle loads (rail reactions)."""
-    model = assemble_talgo(talgo_train()) if which == "talgo" else bogie_car()
+    model = {"talgo": lambda: assemble_talgo(talgo_train()), "bogie car": bogie_car,
+             "jakobs": lambda: jakobs_pair(dampers=False)}[which]()
     system = TopologySystem(model, straight_track(), V)
     x0 = static_equilibrium(system, 0.0)
     _, wheels, _, _ = system.diagnostics(0.0, x0)
@@ -333,6 +410,44 @@ def test_static_wheel_loads_sum_to_the_weight(which):
     Q = wheels[:, :, 0]
     assert Q.sum() == pytest.approx(weight, rel=1e-9)
     np.testing.assert_allclose(Q.sum(axis=1), model.axle_loads, rtol=2e-3)
+
+
+def test_series_dampers_carry_no_static_load():
+    """In a static equilibrium a series damper has relaxed: its stroke takes the deflection
+    and it carries no force. In the Jakobs unit the two carbodies pitch statically (the shared
+    bogie sinks more), which deflects the yaw dampers along x (d_x = χ p_z), so the static
+    wheel loads depend on it: the kernel's equilibrium loads equal the linear static solution
+    with the series elements left out, not ``model.axle_loads``, which
+    (raildyn.model.builders.static_wheel_loads) counts each series stiffness as a static
+    spring and puts 1.2 % more load on the outer bogies here. With the linear model's contact
+    elements rebuilt at the relaxed loads, the kernel's Jacobian is again its state matrix."""
+    from raildyn.model.builders import body_elements, static_wheel_loads
+    from raildyn.model.kinds import build_elements
+    from raildyn.model.linear_model import finish_model
+    model = jakobs_pair()
+    red = model.reduction
+    system = TopologySystem(model, straight_track(), V, contact="joly")
+    x0 = static_equilibrium(system, 0.0)
+    q, _, s = system.unpack(x0)
+    assert np.max(np.abs(q[[model.coordinate_names.index(f"car {k} pitch") for k in (1, 2)]])
+                  ) > 1e-3                                      # the cars pitch: the test bites
+    assert np.max(np.abs(s)) > 1e-4                                 # strokes took the deflection
+    Q = system.diagnostics(0.0, x0)[1][:, :, 0].sum(axis=1)
+    relaxed = [dataclasses.replace(e, series_stiffness=None, series_damping=None)
+               for e in model.elements if e.kind != "contact"]
+    loads = static_wheel_loads(red, relaxed, 9.81)
+    np.testing.assert_allclose(Q, loads, rtol=1e-9)
+    assert np.max(np.abs(Q - model.axle_loads) / model.axle_loads) > 0.01
+    con, geo = model.description.contact, model.geometry
+    ctx = BuildContext(red, con, geo, loads, (True,) * 6)
+    elements = body_elements(red) + build_elements(red.topology.connections, ctx)
+    A = state_matrix(finish_model(model.description, red.names, elements, loads, geo,
+                                  reduction=red), V)
+    a = system.arrays
+    order = np.concatenate([a["pos_q"], a["pos_v"], a["pos_s"][:system.n_internal]])
+    J = central_jacobian(system, 0.0, x0)[np.ix_(order, order)]
+    assert np.max(np.abs(J - A)) < 1e-6 * np.max(np.abs(A))
+    assert np.max(np.abs(J - state_matrix(model, V))) > 1e-5 * np.max(np.abs(A))
 
 
 @pytest.mark.parametrize("which", ["talgo", "bogie car"])
