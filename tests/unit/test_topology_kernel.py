@@ -450,13 +450,14 @@ def test_series_dampers_carry_no_static_load():
     assert np.max(np.abs(J - state_matrix(model, V))) > 1e-5 * np.max(np.abs(A))
 
 
-@pytest.mark.parametrize("which", ["talgo", "bogie car"])
+@pytest.mark.parametrize("which", ["talgo", "bogie car", "jakobs"])
 def test_energy_is_conserved_without_damping_and_creep(which):
     """Damping off and the creep law "none" (no tangential forces): kinetic + elastic +
     gravitational energy stays constant (tabulated contact, gyroscopic and normal forces do no
     work) to the integrator tolerance over a 2 s free vibration."""
-    model = (assemble_talgo(talgo_train(damping=0.0)) if which == "talgo"
-             else bogie_car(damping=0.0, dampers=False))
+    model = {"talgo": lambda: assemble_talgo(talgo_train(damping=0.0)),
+             "bogie car": lambda: bogie_car(damping=0.0, dampers=False),
+             "jakobs": lambda: jakobs_pair(damping=0.0, dampers=False)}[which]()
     system = TopologySystem(model, straight_track(), V, creep_law="none")
     x0 = static_equilibrium(system, 0.0)
     q, v, s = system.unpack(x0)

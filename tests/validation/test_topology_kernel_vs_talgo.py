@@ -94,24 +94,27 @@ def test_same_quasi_static_curving_on_R1500():
         assert np.max(err) < 0.01
 
 
-def test_bogie_car_curving_balances_the_frame_loads():
-    """A conventional car on two bogies (tests/unit/test_topology_kernel.py::bogie_car, built
-    with the topology API) run at 50 m/s from the initial straight of
-    examples/curve_R1500.toml into its arc (a_nc = V²/R cos αx − g sin αx = 0.68 m/s²): at the
-    end, quasi-static in the arc, the wheels' vertical forces sum to the bodies' load in the
-    canted frame, Σ m (g cos αx + V²κ sin αx) (1.2 % above the weight), within 0.05 %, and
-    their lateral forces in the track plane to Σ m a_nc within 3 % (the leading wheelsets are
-    near their flanges, where the smoothed table's Γw′ and contact angle agree less well; the
-    Talgo kernel shares this); the leading wheelset of each bogie runs outwards of the trailing
-    one, both to the outer (right, u < 0) rail."""
+@pytest.mark.parametrize("which", ["bogie car", "jakobs"])
+def test_bogie_vehicles_curving_balances_the_frame_loads(which):
+    """A conventional car on two bogies and a Jakobs unit (two carbodies articulated above a
+    shared bogie; tests/unit/test_topology_kernel.py::bogie_car, ::jakobs_pair, built with the
+    topology API) run at 50 m/s for 9 s from the initial straight of
+    examples/curve_R1500.toml into its arc (a_nc = V²/R cos αx − g sin αx = 0.68 m/s²; the
+    whole vehicle in the arc for the last 5.5 s). At the end, quasi-static in the arc: the
+    wheels' vertical forces sum to the bodies' load in the canted frame,
+    Σ m (g cos αx + V²κ sin αx) (1.2 % above the weight), within 0.05 %; their lateral forces
+    in the track plane (mean over the last second) to Σ m a_nc within 3 % (measured 0.4–1 %;
+    the leading wheelsets are near their flanges, where the smoothed table's Γw′ and contact
+    angle agree less well; the Talgo kernel shares this); the leading wheelset of each bogie
+    runs outwards of the trailing one, both to the outer (right, u < 0) rail."""
     import sys
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "unit"))
-    from test_topology_kernel import bogie_car
-    model = bogie_car()
+    from test_topology_kernel import bogie_car, jakobs_pair
+    model = bogie_car() if which == "bogie car" else jakobs_pair()
     track = load_track(EXAMPLES / "curve_R1500.toml")
     V = 50.0
-    system = TopologySystem(model, track, V, rear_position=170.0)
-    run = integrate(system, static_equilibrium(system, 0.0), 300.0 / V, output_rate=50.0,
+    system = TopologySystem(model, track, V, rear_position=150.0)
+    run = integrate(system, static_equilibrium(system, 0.0), 450.0 / V, output_rate=50.0,
                     backend="sksundae")
     assert run["status"] == "completed", run["message"]
     wheels, gears = run["wheel"][-1], run["rodal"][-1]
@@ -121,10 +124,11 @@ def test_bogie_car_curving_balances_the_frame_loads():
     assert wheels[:, :, 0].sum() == pytest.approx(vertical, rel=5e-4)
     a_nc = gears[0, 3]
     assert a_nc == pytest.approx(V ** 2 / 1500.0 * np.cos(cant) - 9.81 * np.sin(cant), rel=1e-6)
-    lateral = (wheels[:, 1, 1] - wheels[:, 0, 1]).sum()
+    last = run["wheel"][-50:]                        # the last second: trailing wheelsets
+    lateral = (last[:, :, 1, 1] - last[:, :, 0, 1]).sum(axis=1).mean()    # still swing a little
     assert lateral == pytest.approx(mass * a_nc, rel=0.03)
     u = gears[:, 4]                                  # wheelsets rear to front
-    assert np.all(u < 0) and u[1] < u[0] and u[3] < u[2]
+    assert np.all(u < 0) and np.all(u[1::2] < u[0::2])
 
 
 def test_guidance_yaw_on_a_transition_is_the_chord_geometry():
