@@ -257,8 +257,9 @@ def _kind_fixture(kind, params):
     b = Body("b", "bogie", 1e3, (1.0, 1.0, 1.0), markers=(Marker("m", -0.5, 0.3, 0.1),), x=0.0)
     coords = tuple(Coordinate(f"{bb.name}{d}", (((bb.name, d), 1.0),))
                    for bb in (a, b) for d in ("y", "z", "roll", "pitch", "yaw"))
-    if kind == "track_restraint":
-        conn = Connection("e", kind, "a", "m", "track", params=check_params(kind, params, "e"),
+    if kind in ("track_restraint", "frame_restraint"):
+        other = "track" if kind == "track_restraint" else "frame"
+        conn = Connection("e", kind, "a", "m", other, params=check_params(kind, params, "e"),
                           station=0)
     else:
         conn = Connection("e", kind, "a", "m", "b", "m", params=check_params(kind, params, "e"),
@@ -283,6 +284,8 @@ KIND_CASES = [
     ("bump_stop", dict(clearance=0.0, stiffness=5e6)),
     ("track_restraint", dict(lateral_stiffness=2e6, lateral_damping=2e5, yaw_stiffness=5e7,
                              yaw_damping=1e6)),
+    ("frame_restraint", dict(lateral_stiffness=1e6, lateral_damping=1e4, yaw_stiffness=2e6,
+                             yaw_damping=1e4)),
 ]
 
 

@@ -38,15 +38,18 @@ Small-rotation kinematics of a marker at p = (p_x, p_y, p_z) from the body's ref
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property, lru_cache
 
 import numpy as np
 import scipy.sparse
 import scipy.sparse.linalg
+from threadpoolctl import ThreadpoolController
 
 from ..errors import InputError, ModelError
 
 __all__ = ["BODY_DOFS", "Marker", "Body", "Connection", "Constraint", "Coordinate",
-           "Topology", "Reduction", "eliminate", "cant_row", "point_terms", "TRACK"]
+           "Topology", "Reduction", "eliminate", "cant_row", "point_terms", "spherical_joint",
+           "TRACK", "FRAME"]
 
 #: Degrees of freedom of a body's reference point, in this order everywhere.
 BODY_DOFS = ("y", "z", "roll", "pitch", "yaw")
@@ -54,6 +57,8 @@ _DOF = {d: i for i, d in enumerate(BODY_DOFS)}
 
 #: Name standing for the track (the ground that moves with the irregularities) in a connection.
 TRACK = "track"
+#: Name standing for a fixed frame (a test rig's; it does not follow the track).
+FRAME = "frame"
 
 
 @dataclass(frozen=True)
@@ -109,6 +114,9 @@ class Body:
     local_names, categories : tuple of str, optional
         Names of the body's local coordinates and their motion categories (for mode labels);
         default ``("lateral", "vertical", "roll", "pitch", "yaw")`` and ``"<name> <motion>"``.
+    floor_height : float, optional
+        Carbodies: the floor's height in the reference of ``height`` [m] (where the default
+        comfort sensors sit, :func:`raildyn.model.sensors.topology_sensors`).
     """
 
     name: str
@@ -124,6 +132,7 @@ class Body:
     wheel_radius: float = 0.0
     local_names: tuple[str, ...] = ()
     categories: tuple[str, ...] = ()
+    floor_height: float | None = None
 
     def marker(self, name: str) -> Marker:
         for m in self.markers:
@@ -136,7 +145,8 @@ class Body:
 @dataclass(frozen=True)
 class Connection:
     """A force element between marker ``marker_a`` of ``body_a`` and ``marker_b`` of ``body_b``
-    (``body_b = "track"``: anchored to the track under ``station``).
+    (``body_b = "track"``: anchored to the track under ``station``; ``"frame"``: to a fixed
+    frame).
 
     ``kind`` names an element kind of :mod:`raildyn.model.kinds`; ``params`` are its validated
     parameters (SI units); ``path`` is where it was described (for error messages).
@@ -159,13 +169,15 @@ class Constraint:
 
     ``terms`` are ``((body, dof), coef)`` pairs; ``input_row`` (length n_inputs) or None;
     ``kind`` says what it stands for (``"joint"``, ``"guidance"``, ``"contact"``) — contact
-    constraints are the ones a nonlinear model replaces by its contact geometry.
+    constraints are the ones a nonlinear model replaces by its contact geometry. ``joint``:
+    ``(body_a, marker_a, body_b, marker_b)`` of an articulation (:func:`spherical_joint`).
     """
 
     name: str
     terms: tuple[tuple[tuple[str, str], float], ...]
     input_row: np.ndarray | None = None
     kind: str = "joint"
+    joint: tuple[str, str, str, str] | None = None
 
 
 @dataclass(frozen=True)
@@ -195,10 +207,14 @@ class Topology:
     def n_inputs(self) -> int:
         return 3 * self.n_stations
 
+    @cached_property
+    def _by_name(self) -> dict:
+        return {b.name: b for b in self.bodies}
+
     def body(self, name: str, path: str = "body") -> Body:
-        for b in self.bodies:
-            if b.name == name:
-                return b
+        b = self._by_name.get(name)
+        if b is not None:
+            return b
         raise InputError(path, f"no body {name!r}; the bodies are "
                          f"{', '.join(repr(b.name) for b in self.bodies)}")
 
@@ -227,7 +243,7 @@ class Topology:
             a = self.body(c.body_a, f"{path}.body_a")
             if c.marker_a:          # "" for elements of the body itself (wheel-rail contact)
                 a.marker(c.marker_a)
-            if c.body_b == TRACK:
+            if c.body_b in (TRACK, FRAME):
                 continue
             if c.body_b == c.body_a:
                 raise InputError(path, f"connects body {c.body_a!r} to itself; an element "
@@ -252,12 +268,11 @@ class Reduction:
 
     def rows(self, body: str, dofs=BODY_DOFS) -> tuple[np.ndarray, np.ndarray]:
         """(T rows, T_r rows) of the given degrees of freedom of a body (zeros where held)."""
-        n, nr = self.T.shape[1], self.T_r.shape[1]
-        Tq, Tr = np.zeros((len(dofs), n)), np.zeros((len(dofs), nr))
-        for k, d in enumerate(dofs):
-            i = self.index.get((body, d))
-            if i is not None:
-                Tq[k], Tr[k] = self.T[i], self.T_r[i]
+        idx = np.array([self.index.get((body, d), -1) for d in dofs])
+        held = idx < 0
+        Tq, Tr = self.T[idx], self.T_r[idx]      # copies (fancy indexing)
+        if held.any():
+            Tq[held], Tr[held] = 0.0, 0.0
         return Tq, Tr
 
     def marker_rows(self, body: str, marker: str) -> tuple[np.ndarray, np.ndarray]:
@@ -300,6 +315,19 @@ def point_terms(body: Body, marker: str, axis: str) -> tuple[tuple[tuple[str, st
     return tuple(((body.name, d), c) for d, c in coefs.items() if d in body.dofs and c != 0.0)
 
 
+def spherical_joint(name: str, body_a: Body, marker_a: str, body_b: Body,
+                    marker_b: str) -> tuple[Constraint, Constraint]:
+    """An articulation: marker a of body a and marker b of body b stay together laterally and
+    vertically (the longitudinal equation is not written: there is no longitudinal motion)."""
+    out = []
+    for axis in ("y", "z"):
+        terms = point_terms(body_a, marker_a, axis) + tuple(
+            (key, -v) for key, v in point_terms(body_b, marker_b, axis))
+        out.append(Constraint(f"{name} {axis}", terms, kind="joint",
+                              joint=(body_a.name, marker_a, body_b.name, marker_b)))
+    return tuple(out)
+
+
 def cant_row(n_inputs: int, station: int | None, semi_gauge: float) -> np.ndarray:
     """Track cant θc = c / (2 e0) [rad] of the cross level c under a station, as a row over r
     (e0 [m]: half the distance of the nominal contact points)."""
@@ -308,6 +336,15 @@ def cant_row(n_inputs: int, station: int | None, semi_gauge: float) -> np.ndarra
     row = np.zeros(n_inputs)
     row[3 * station + 2] = 1.0 / (2.0 * semi_gauge)
     return row
+
+
+_BLOCK = 64
+
+
+@lru_cache(maxsize=1)
+def _blas_controller() -> ThreadpoolController:
+    """One controller per process (creating one scans the loaded libraries: ~10 ms)."""
+    return ThreadpoolController()
 
 
 def eliminate(topology: Topology, semi_gauge: float) -> Reduction:
@@ -361,7 +398,15 @@ def eliminate(topology: Topology, semi_gauge: float) -> Reduction:
     rhs[:nc, n:] = rhs_r
     try:
         lu = scipy.sparse.linalg.splu(A)
-        X = lu.solve(rhs)
+        if rhs.shape[1] <= _BLOCK:
+            X = lu.solve(rhs)
+        else:
+            # in blocks of columns, one BLAS thread: SuperLU's many-column triangular solves
+            # are 20× slower threaded (400 cars: 5 s against 0.25 s)
+            X = np.empty_like(rhs)
+            with _blas_controller().limit(limits=1, user_api="blas"):
+                for k in range(0, rhs.shape[1], _BLOCK):
+                    X[:, k:k + _BLOCK] = lu.solve(rhs[:, k:k + _BLOCK])
     except RuntimeError:
         X = None
     if X is None or not np.all(np.isfinite(X)) or (

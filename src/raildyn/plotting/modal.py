@@ -11,11 +11,13 @@ from matplotlib.figure import Figure
 __all__ = ["plot_modal", "plot_stability", "save_modal_figures", "save_stability_figures"]
 
 
-def plot_modal(result, kind: str = "table", n_modes: int = 6) -> Figure:
+def plot_modal(result, kind: str = "table", n_modes: int = 6, modes=None) -> Figure:
+    """``"table"``, or ``"shapes"``: plan and side views of the ``n_modes`` least-damped modes,
+    or of the modes whose indices (into ``result.eigenvalues``) are given in ``modes``."""
     if kind == "table":
         return _mode_table(result)
     if kind == "shapes":
-        return _mode_shapes(result, n_modes)
+        return _mode_shapes(result, n_modes, modes)
     raise ValueError(f"kind must be 'table' or 'shapes', got {kind!r}")
 
 
@@ -64,16 +66,32 @@ def _least_damped(result, n: int) -> list[int]:
     return list(order[:n])
 
 
-def _mode_shapes(result, n_modes: int) -> Figure:
-    chosen = _least_damped(result, n_modes)
+def _mode_shapes(result, n_modes: int, modes=None) -> Figure:
+    if modes is None:
+        chosen = _least_damped(result, n_modes)
+    else:
+        chosen = [int(i) for i in np.atleast_1d(modes)]
+        bad = [i for i in chosen if not 0 <= i < len(result.eigenvalues)]
+        if bad or not chosen:
+            from ..errors import InputError
+            raise InputError("modes", f"got {list(np.atleast_1d(modes))!r}; expected mode "
+                             f"indices 0..{len(result.eigenvalues) - 1}")
     lay = result.layout
     fig = Figure(figsize=(11, 1.9 * len(chosen) + 0.6))
     axes = fig.subplots(len(chosen), 2, squeeze=False)
     number = {int(k): n + 1 for n, k in enumerate(result.oscillatory())}   # as in the table
+    # a conjugate's index (ω < 0) is not in the table: named by its index
+    number.update({i: f"[{i}]" for i in chosen if i not in number})
+    bodies = getattr(result, "bodies", None)
     for row, i in enumerate(chosen):
         title = (f"#{number[i]}: {result.labels[i]}  f = {result.frequencies[i]:.2f} Hz, "
                  f"ζ = {result.damping_ratios[i]:.3f}")
-        if lay.kind == "rig":
+        if bodies is not None:
+            scale = body_scale(bodies, i)
+            draw_bodies(axes[row, 0], bodies, i, "plan", scale)
+            draw_bodies(axes[row, 1], bodies, i, "side", scale)
+            title += f"; motion × {scale:.3g}"
+        elif lay.kind == "rig":
             _rig_plan(axes[row, 0], result, i)
             axes[row, 1].axis("off")
         elif lay.kind == "lateral":
@@ -85,12 +103,55 @@ def _mode_shapes(result, n_modes: int) -> Figure:
         axes[row, 0].set_title(title, fontsize=8, loc="left")
     axes[0, 0].set_title("plan view (from above)\n" + axes[0, 0].get_title(loc="left"),
                          fontsize=8, loc="left")
-    if lay.kind == "train":
+    if lay.kind == "train" or bodies is not None:
         axes[0, 1].set_title("side view", fontsize=8, loc="left")
-    fig.suptitle(f"{result.name}: least-damped modes at V = {result.speed:.1f} m/s "
-                 "(real part of the shape, arbitrary scale)", fontsize=9)
+    scale_text = ("bodies displaced by the real part of the shape × the stated factor; "
+                  "grey: at rest" if bodies is not None
+                  else "real part of the shape, arbitrary scale")
+    import textwrap
+    fig.suptitle(textwrap.fill(f"{result.name}: least-damped modes at V = {result.speed:.1f} "
+                               f"m/s ({scale_text})", 120), fontsize=9)
     fig.tight_layout()
     return fig
+
+
+_KIND_COLOURS = ("C0", "C3", "C2", "C1", "C4", "C5")
+
+
+def body_scale(bodies, i: int) -> float:
+    """Factor on mode ``i``'s motion in the drawings (:meth:`raildyn.results.bodies.
+    BodyShapes.scale`)."""
+    return bodies.scale(i)
+
+
+def draw_bodies(ax, bodies, i: int, view: str, scale: float) -> None:
+    """Every body as its box in ``view`` ("plan": x–y, "side": x–z), displaced by ``scale`` ×
+    the real part of mode ``i`` (one patch per body) over its outline at rest (grey lines)."""
+    from matplotlib.patches import Polygon
+    from ..results.bodies import outline
+    kinds = list(dict.fromkeys(bodies.kinds))
+    size = bodies.width if view == "plan" else bodies.depth
+    for k, name in enumerate(bodies.names):
+        args = (view, bodies.x[k], bodies.height[k], bodies.length[k], size[k])
+        x0, y0 = outline(*args, np.zeros(5), 0.0)
+        ax.plot(np.append(x0, x0[0]), np.append(y0, y0[0]), color="0.75", lw=0.6)
+        xs, ys = outline(*args, bodies.shapes[k, :, i].real, scale)
+        colour = _KIND_COLOURS[kinds.index(bodies.kinds[k]) % len(_KIND_COLOURS)]
+        # larger bodies behind smaller ones (a carbody seen from above covers its bogies)
+        order = 2.0 + 1.0 / (1.0 + bodies.length[k] * size[k])
+        ax.add_patch(Polygon(np.column_stack([xs, ys]), closed=True, fc=colour, ec=colour,
+                             alpha=0.55, lw=1.0, label=name, gid=name, zorder=order))
+    for kind in kinds:
+        ax.plot([], [], color=_KIND_COLOURS[kinds.index(kind) % len(_KIND_COLOURS)], lw=4,
+                alpha=0.55, label=kind)
+    ax.autoscale_view()
+    ax.set_xlabel("x from the rear [m] (front →)", fontsize=7)
+    ax.set_ylabel("y, left [m]" if view == "plan" else "z, above the rail [m]", fontsize=7)
+    ax.tick_params(labelsize=6)
+    handles = [h for h in ax.get_lines() if h.get_label() in kinds]
+    # outside the axes: inside, it hides the bodies at the rear end
+    ax.legend(handles=handles, fontsize=6, loc="upper left", bbox_to_anchor=(1.0, 1.0),
+              framealpha=0.6, borderaxespad=0.2)
 
 
 def _scale(values: np.ndarray, span: float) -> float:

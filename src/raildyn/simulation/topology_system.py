@@ -25,7 +25,7 @@ import scipy.sparse.csgraph
 from ..errors import InputError, ModelError
 from ..model.kind_laws import LAW_IDS, LAW_STATES, law_parameters
 from ..model.kinds import KINDS, BuildContext
-from ..model.topology import BODY_DOFS, TRACK, Reduction
+from ..model.topology import BODY_DOFS, FRAME, TRACK, Reduction
 from ..track.alignment import build_alignment
 from . import topology_kernel as tk
 
@@ -314,7 +314,7 @@ def _marker_x(conn, body_name, bodies):
     bod = bodies[body_name]
     if body_name == conn.body_a and conn.marker_a:
         return bod.x + bod.marker(conn.marker_a).x
-    if body_name == conn.body_b and conn.body_b != TRACK and conn.marker_b:
+    if body_name == conn.body_b and conn.body_b not in (TRACK, FRAME) and conn.marker_b:
         return bod.x + bod.marker(conn.marker_b).x
     return None
 

@@ -4,20 +4,28 @@ the linear :class:`~raildyn.model.linear_model.Model` (``docs/architecture.md``)
 Every builder ends in :func:`model_from_topology`, which eliminates the constraints, makes the
 bodies' elements, finds the static wheel loads and builds the connections' elements from the
 element registry (:mod:`raildyn.model.kinds`). Vehicle kinds: :mod:`.talgo` (the thesis's
-articulated set of single-axle running gears).
+articulated set of single-axle running gears), :mod:`.bogie` (a car on two bogies),
+:mod:`.jakobs` (a Jakobs-bogie set), put together with couplers by :mod:`.consist`
+(``docs/vehicles.md``).
 """
 
 from __future__ import annotations
 
+import warnings
+from dataclasses import replace
+
 import numpy as np
+import scipy.sparse
+import scipy.sparse.linalg
 
 from ...errors import ModelError
 from ..elements import Element
-from ..kinds import BuildContext, build_elements
+from ..kinds import BuildContext, build_elements, check_params
 from ..linear_model import Model, finish_model
-from ..topology import BODY_DOFS, Reduction, Topology, eliminate
+from ..topology import (BODY_DOFS, TRACK, Connection, Coordinate, Marker, Reduction, Topology,
+                        eliminate)
 
-__all__ = ["body_elements", "static_wheel_loads", "model_from_topology"]
+__all__ = ["body_elements", "static_wheel_loads", "model_from_topology", "hold_wheels"]
 
 _DEFAULT_LOCAL = ("lateral", "vertical", "roll", "pitch", "yaw")
 _DEFAULT_MOTION = ("lateral", "bounce", "roll", "pitch", "yaw")
@@ -73,12 +81,17 @@ def static_wheel_loads(red: Reduction, elements, gravity: float) -> np.ndarray:
     energy; the rail holding a body up does the work of its level's displacement).
     """
     n, nr = red.T.shape[1], red.T_r.shape[1]
-    K = np.zeros((n, n))
-    for e in elements:
-        if e.stiffness is not None and e.mass is None:
-            K += e.J.T @ e.stiffness @ e.J
-        if e.series_stiffness is not None:
-            K += e.J.T @ np.diag(e.series_stiffness) @ e.J
+    rows, cols, vals = [], [], []
+    for e in elements:      # each adds its own few columns (linear in the train's size)
+        for local in ((e.stiffness if e.mass is None else None),
+                      (None if e.series_stiffness is None else np.diag(e.series_stiffness))):
+            if local is not None:
+                c, block = e.project_compact(local)
+                rows.append(np.repeat(c, c.size))
+                cols.append(np.tile(c, c.size))
+                vals.append(block.ravel())
+    K = scipy.sparse.csc_matrix((np.concatenate(vals), (np.concatenate(rows),
+                                                        np.concatenate(cols))), shape=(n, n))
     F_b = np.zeros(red.T.shape[0])
     for b in red.topology.bodies:
         i = red.index.get((b.name, "z"))
@@ -87,13 +100,18 @@ def static_wheel_loads(red: Reduction, elements, gravity: float) -> np.ndarray:
     # the vertical plane: coordinates that move some body vertically or in pitch (lateral and
     # vertical decouple on straight track; solving there keeps the lateral elements out)
     vert = [i for (b, d), i in red.index.items() if d in ("z", "pitch")]
-    cols = np.flatnonzero(np.any(red.T[vert] != 0.0, axis=0))
+    sel = np.flatnonzero(np.any(red.T[vert] != 0.0, axis=0))
     q = np.zeros(n)
+    Kv = K[sel][:, sel]
     try:
-        q[cols] = np.linalg.solve(K[np.ix_(cols, cols)], (red.T.T @ F_b)[cols])
-    except np.linalg.LinAlgError:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", scipy.sparse.linalg.MatrixRankWarning)
+            q[sel] = scipy.sparse.linalg.spsolve(Kv, (red.T.T @ F_b)[sel])
+    except (RuntimeError, scipy.sparse.linalg.MatrixRankWarning):
+        q[sel] = np.nan
+    if not np.all(np.isfinite(q)):
         raise ModelError("the suspension does not hold every body up: its vertical stiffness "
-                         "is singular (a body without vertical support)") from None
+                         "is singular (a body without vertical support)")
     dPi = -(red.T_r.T @ F_b)
     for e in elements:
         if e.stiffness is not None and e.mass is None and e.E is not None:
@@ -108,21 +126,71 @@ def static_wheel_loads(red: Reduction, elements, gravity: float) -> np.ndarray:
 
 
 def model_from_topology(description, topology: Topology, *, contact, geometry,
-                        solid: tuple[bool, ...], gravity: float, notes=(),
+                        solid: tuple[bool, ...], gravity: float | None, notes=(),
                         extra_stiffness: dict | None = None,
-                        element_order=None) -> Model:
+                        element_order=None, loads=None, is_rig: bool = False) -> Model:
     """The linear model of a topology (the last step of every builder).
 
     ``element_order(bodies, connections)`` may interleave body and connection elements
-    (the Talgo builder keeps the order of the thesis's assembly); by default bodies first."""
+    (the Talgo builder keeps the order of the thesis's assembly); by default bodies first.
+    ``loads`` [N] per station replaces the static solution where the description prescribes
+    them (the rig's axle load)."""
     red = eliminate(topology, contact.e0)
     bodies = body_elements(red, extra_stiffness)
+    # the contact elements need the static loads, which need the other elements: build
+    # those first, then the contacts, and put every connection's elements back in order
+    built = {}
     ctx0 = BuildContext(red, contact, geometry, None, solid)
-    suspension = build_elements([c for c in topology.connections
-                                 if c.kind != "wheel_rail_contact"], ctx0)
-    loads = static_wheel_loads(red, bodies + suspension, gravity)
+    for i, c in enumerate(topology.connections):
+        if c.kind != "wheel_rail_contact":
+            built[i] = build_elements([c], ctx0)
+    # couplers are assembled unstrained between vehicles standing on their own suspension:
+    # they carry no weight (the consist's load distribution is each vehicle's own)
+    carrying = [e for i, v in built.items() if topology.connections[i].kind != "coupler"
+                for e in v]
+    loads = (np.asarray(loads, float) if loads is not None
+             else static_wheel_loads(red, bodies + carrying, gravity))
     ctx = BuildContext(red, contact, geometry, loads, solid)
-    conns = build_elements(topology.connections, ctx)
+    for i, c in enumerate(topology.connections):
+        if i not in built:
+            built[i] = build_elements([c], ctx)
+    conns = [e for i in range(len(topology.connections)) for e in built[i]]
     elements = element_order(bodies, conns) if element_order else bodies + conns
-    return finish_model(description, red.names, elements, loads, geometry, notes=notes,
-                        reduction=red)
+    return finish_model(description, red.names, elements, loads, geometry, is_rig=is_rig,
+                        notes=notes, reduction=red)
+
+
+def hold_wheels(topology: Topology, lateral_stiffness: float, vertical_stiffness: float,
+                semi_gauge: float, wheel_radius: float) -> Topology:
+    """The same train with its wheels held by stiff springs instead of the rigid contact.
+
+    Every running gear with contact constraints gets its vertical and roll back as
+    independent coordinates (``"<body>.z"``, ``"<body>.roll"``); its wheel–rail contact is
+    replaced by a lateral and a vertical spring at each wheel's nominal contact point
+    (±e0 laterally, r0 below the axle) to the track. What is left are the suspension modes
+    of the vehicle on held wheels — the case an independent multibody code can reproduce
+    without a wheel–rail contact model (the peer check, ``tests/peer``).
+    """
+    held = {c.terms[0][0][0] for c in topology.constraints if c.kind == "contact"}
+    bodies = []
+    for b in topology.bodies:
+        if b.name in held:
+            b = replace(b, markers=b.markers + (
+                Marker("left wheel", 0.0, semi_gauge, -wheel_radius),
+                Marker("right wheel", 0.0, -semi_gauge, -wheel_radius)))
+        bodies.append(b)
+    conns = [c for c in topology.connections if c.kind != "wheel_rail_contact"]
+    params = check_params("spring_damper", {"ky": lateral_stiffness, "kz": vertical_stiffness},
+                          "hold_wheels")
+    for b in bodies:
+        if b.name in held:
+            for side in ("left", "right"):
+                conns.append(Connection(f"{b.name} {side} wheel held", "spring_damper", b.name,
+                                        f"{side} wheel", TRACK, station=b.station,
+                                        params=params))
+    coords = list(topology.coordinates) + [
+        Coordinate(f"{name}.{d}", (((name, d), 1.0),), "m" if d == "z" else "rad")
+        for name in sorted(held) for d in ("z", "roll")]
+    constraints = [c for c in topology.constraints if c.kind != "contact"]
+    return Topology(tuple(bodies), tuple(conns), tuple(constraints), tuple(coords),
+                    topology.n_stations)

@@ -21,8 +21,9 @@ import numpy as np
 from ...contact.linear import joly_geometry
 from ...spec.train import Train
 from ..linear_model import Model
+from ..sensors import floor_height
 from ..topology import (Body, Connection, Constraint, Coordinate, Marker, Topology,
-                        point_terms)
+                        point_terms, spherical_joint)
 from ..track_inputs import track_rows
 from . import model_from_topology
 
@@ -38,8 +39,15 @@ def _guidance(n: int, j: int) -> dict[int, float]:
     return {j - 1: 0.5, j: 0.5}
 
 
-def talgo_topology(train: Train) -> Topology:
-    """Bodies, markers, constraints, natural coordinates and connections of a Talgo set."""
+def talgo_topology(train: Train, rear_neighbour: str | None = None,
+                   front_neighbour: str | None = None) -> Topology:
+    """Bodies, markers, constraints, natural coordinates and connections of a Talgo set.
+
+    ``rear_neighbour``/``front_neighbour`` name the body coupled at that end (a power car,
+    :mod:`.consist`): the end rodal's guidance is then referred to it as an intermediate
+    rodal's, ψ_end = (β_endcar + ψ_neighbour)/2 (the linkage between consecutive bodies),
+    instead of the free-end law eq. 5.4; the neighbour's body is not part of this topology
+    (the consist adds it)."""
     n = train.n_rodales
     c = train.contact
     geo = joly_geometry(c.gamma0, c.e0, c.r0, c.rho_wheel, c.rho_rail)
@@ -56,7 +64,7 @@ def talgo_topology(train: Train) -> Topology:
         cars.append(Body(f"car {k + 1}", "car", car.mass,
                          (car.roll_inertia, car.pitch_inertia, car.yaw_inertia),
                          markers=tuple(markers), x=sum(a.length for a in train.cars[:k]) + half,
-                         height=h))
+                         height=h, floor_height=floor_height(car)))
     x_station = np.concatenate([[0.0], np.cumsum([car.length for car in train.cars])])
     for j, gear in enumerate(train.running_gears):
         rodales.append(Body(
@@ -71,10 +79,8 @@ def talgo_topology(train: Train) -> Topology:
 
     constraints = []
     for j in range(1, n - 1):        # E_j shared by car j−1 (front) and car j (rear)
-        for axis in ("y", "z"):
-            terms = point_terms(cars[j - 1], "front", axis) + tuple(
-                (key, -v) for key, v in point_terms(cars[j], "rear", axis))
-            constraints.append(Constraint(f"articulation {j + 1} {axis}", terms))
+        constraints += spherical_joint(f"articulation {j + 1}", cars[j - 1], "front", cars[j],
+                                       "rear")
     for j, rod in enumerate(rodales):
         rows = track_rows(j, n, geo, c.e0, c.r0)
         constraints.append(Constraint(f"contact {j + 1} vertical", (((rod.name, "z"), 1.0),),
@@ -82,10 +88,14 @@ def talgo_topology(train: Train) -> Topology:
         constraints.append(Constraint(
             f"contact {j + 1} roll", (((rod.name, "roll"), 1.0), ((rod.name, "y"), -geo.roll_slope)),
             rows["theta"], kind="contact"))
-        constraints.append(Constraint(
-            f"guidance {j + 1}", (((rod.name, "yaw"), 1.0),) + tuple(
-                ((cars[k].name, "yaw"), -g) for k, g in _guidance(n, j).items()),
-            kind="guidance"))
+        neighbour = rear_neighbour if j == 0 else front_neighbour if j == n - 1 else None
+        if neighbour is None:
+            guide = tuple(((cars[k].name, "yaw"), -g) for k, g in _guidance(n, j).items())
+        else:
+            guide = (((cars[0 if j == 0 else n - 2].name, "yaw"), -0.5),
+                     ((neighbour, "yaw"), -0.5))
+        constraints.append(Constraint(f"guidance {j + 1}", (((rod.name, "yaw"), 1.0),) + guide,
+                                      kind="guidance"))
 
     def at(j):
         return (cars[j], "rear") if j < n - 1 else (cars[n - 2], "front")
