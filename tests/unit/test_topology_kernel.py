@@ -420,10 +420,11 @@ def test_series_dampers_carry_no_static_load():
     and it carries no force. In the Jakobs unit the two carbodies pitch statically (the shared
     bogie sinks more), which deflects the yaw dampers along x (d_x = χ p_z), so the static
     wheel loads depend on it: the kernel's equilibrium loads equal the linear static solution
-    with the series elements left out, not ``model.axle_loads``, which
-    (raildyn.model.builders.static_wheel_loads) counts each series stiffness as a static
-    spring and puts 1.2 % more load on the outer bogies here. With the linear model's contact
-    elements rebuilt at the relaxed loads, the kernel's Jacobian is again its state matrix."""
+    with the series elements left out, and differ by more than 1 % from the solution with
+    each series stiffness counted as a static spring (which is what
+    raildyn.model.builders.static_wheel_loads did when this was written: docs/findings.md).
+    With the linear model's contact elements built at the relaxed loads, the kernel's
+    Jacobian is its state matrix."""
     from raildyn.model.builders import body_elements, static_wheel_loads
     from raildyn.model.kinds import build_elements
     from raildyn.model.linear_model import finish_model
@@ -436,11 +437,16 @@ def test_series_dampers_carry_no_static_load():
                   ) > 1e-3                                      # the cars pitch: the test bites
     assert np.max(np.abs(s)) > 1e-4                                 # strokes took the deflection
     Q = system.diagnostics(0.0, x0)[1][:, :, 0].sum(axis=1)
+    others = [e for e in model.elements if e.kind != "contact"]
     relaxed = [dataclasses.replace(e, series_stiffness=None, series_damping=None)
-               for e in model.elements if e.kind != "contact"]
+               for e in others]
+    springs = [dataclasses.replace(e, stiffness=np.diag(e.series_stiffness),
+                                   series_stiffness=None, series_damping=None)
+               if e.series_stiffness is not None else e for e in others]
     loads = static_wheel_loads(red, relaxed, 9.81)
     np.testing.assert_allclose(Q, loads, rtol=1e-9)
-    assert np.max(np.abs(Q - model.axle_loads) / model.axle_loads) > 0.01
+    as_springs = static_wheel_loads(red, springs, 9.81)
+    assert np.max(np.abs(as_springs - loads) / loads) > 0.01
     con, geo = model.description.contact, model.geometry
     ctx = BuildContext(red, con, geo, loads, (True,) * 6)
     elements = body_elements(red) + build_elements(red.topology.connections, ctx)
@@ -450,7 +456,6 @@ def test_series_dampers_carry_no_static_load():
     order = np.concatenate([a["pos_q"], a["pos_v"], a["pos_s"][:system.n_internal]])
     J = central_jacobian(system, 0.0, x0)[np.ix_(order, order)]
     assert np.max(np.abs(J - A)) < 1e-6 * np.max(np.abs(A))
-    assert np.max(np.abs(J - state_matrix(model, V))) > 1e-5 * np.max(np.abs(A))
 
 
 @pytest.mark.parametrize("which", ["talgo", "bogie car", "jakobs"])

@@ -25,10 +25,12 @@ Every connection's element has local coordinates ``d = L b`` (``L``: the rows it
 ``build`` returns, computed over the body degrees of freedom themselves) and its compiled law
 (:mod:`raildyn.model.kind_laws`) gives the local forces f; the body forces are ``F = −Lᵀ f``
 and the generalised forces ``Q = T′ᵀ F`` plus, for the contact bodies, ``tᵀ (Γw′ F_z + Γθ′ F_φ)``.
-A marker with ``roll = "track"`` does not see its body's roll (the thesis's §5.6.2
-simplification), but the element's moment still acts on the body: on a contact body it goes
-into the roll row of the normal forces (the Talgo kernel's convention), elsewhere into the
-track.
+A coupler's deflection is measured from its deflection at the vehicles' own static state
+(``l_d0``: the builders assemble couplers unstrained there, so they carry no weight, as the
+linear model's static loads assume). A marker with ``roll = "track"`` does not see its body's
+roll (the thesis's §5.6.2 simplification), but the element's moment still acts on the body:
+on a contact body it goes into the roll row of the normal forces (the Talgo kernel's
+convention), elsewhere into the track.
 
 Wheel–rail contact
 ------------------
@@ -165,6 +167,7 @@ LAYOUT = (
     ("l_val", "CSR values of L"),
     ("l_pair", "frame pair of each entry of L (−1: none)"),
     ("l_dof", "body dof (0 … 4) of each entry of L"),
+    ("l_d0", "reference deflection of each local row (couplers: their static deflection)"),
     ("x_ptr", "CSR row pointers of the reaction-only rows (roll = 'track' markers)"),
     ("x_idx", "CSR columns of the reaction-only rows"),
     ("x_val", "CSR values of the reaction-only rows"),
@@ -381,6 +384,7 @@ def _forces(t, x, D, static, want_diag, xdot):
     l_val = D.l_val
     l_pair = D.l_pair
     l_dof = D.l_dof
+    l_d0 = D.l_d0
     x_ptr = D.x_ptr
     x_idx = D.x_idx
     x_val = D.x_val
@@ -508,7 +512,7 @@ def _forces(t, x, D, static, want_diag, xdot):
                 if pr >= 0:
                     s += val * w_delta[pr, l_dof[k]]
                     sd += val * w_deltad[pr, l_dof[k]]
-            d[li] = s
+            d[li] = s - l_d0[row]
             dd[li] = sd
         element_law(el_law[e], d, dd, m, par, el_par[e], w_s, el_state[e], f,
                     w_sdot)

@@ -202,7 +202,7 @@ def _element_table(model, red, con, bodies, frames):
     ctx = BuildContext(eye, con, model.geometry, None, ())
     ctx_full = BuildContext(eye_full, con, model.geometry, None, ())
     el_law, el_row, el_par, el_state, par = [], [0], [], [], []
-    L_rows, X_rows = [], []
+    L_rows, X_rows, row_kind = [], [], []
     elements = []
     ns = 0
     for conn in red.topology.connections:
@@ -228,6 +228,7 @@ def _element_table(model, red, con, bodies, frames):
                     row.append((int(col), float(e.J[i, col]),
                                 frames.pair(bname, xm) if xm is not None else -1, _DOF[dname]))
                 L_rows.append(row)
+                row_kind.append(conn.kind)
                 extra = ef.J[i] - e.J[i]
                 X_rows.append([(int(c), float(extra[c])) for c in np.flatnonzero(extra)])
             el_row.append(len(L_rows))
@@ -251,11 +252,34 @@ def _element_table(model, red, con, bodies, frames):
         for i in keep:
             par.extend([K[i, i], 0.0])
             L_rows.append([(red.index[(e.name, dofs[i])], 1.0, -1, _DOF[dofs[i]])])
+            row_kind.append("body")
             X_rows.append([])
         el_state.append(ns)
         el_row.append(len(L_rows))
     return dict(el_law=el_law, el_row=el_row, el_par=el_par, el_state=el_state, par=par,
-                L_rows=L_rows, X_rows=X_rows, ns=ns, elements=elements)
+                L_rows=L_rows, X_rows=X_rows, ns=ns, elements=elements, row_kind=row_kind)
+
+
+def _uncoupled_static_state(model, red, gravity):
+    """q of the vehicles standing on their own suspension: the vertical-plane static solution
+    with the couplers and the series elements left out (a series damper carries no static
+    force), the state at which the builders assemble the couplers unstrained
+    (:func:`raildyn.model.builders.model_from_topology`)."""
+    nq = red.T.shape[1]
+    K = np.zeros((nq, nq))
+    for e in model.elements:
+        if e.mass is None and e.stiffness is not None and e.kind not in ("contact", "coupler"):
+            K += e.J.T @ e.stiffness @ e.J
+    F_b = np.zeros(red.T.shape[0])
+    for b in red.topology.bodies:
+        i = red.index.get((b.name, "z"))
+        if i is not None:
+            F_b[i] = -b.mass * gravity
+    vert = [i for (_, d), i in red.index.items() if d in ("z", "pitch")]
+    sel = np.flatnonzero(np.any(red.T[vert] != 0.0, axis=0))
+    q = np.zeros(nq)
+    q[sel] = np.linalg.solve(K[np.ix_(sel, sel)], (red.T.T @ F_b)[sel])
+    return q
 
 
 def _mass_band(red, Tp, body_list, ct_names):
@@ -449,6 +473,14 @@ class TopologySystem:
         el_law, el_row, el_par, el_state, par = (tab[k] for k in ("el_law", "el_row", "el_par",
                                                                  "el_state", "par"))
         L_rows, X_rows, ns = tab["L_rows"], tab["X_rows"], tab["ns"]
+        # couplers: assembled unstrained at the vehicles' own static state (as the builders'
+        # static loads assume), their reference deflection is their deflection there
+        l_d0 = np.zeros(len(L_rows))
+        if "coupler" in tab["row_kind"]:
+            b_static = Tp @ _uncoupled_static_state(model, red, gravity)
+            for r, (row, kind) in enumerate(zip(L_rows, tab["row_kind"])):
+                if kind == "coupler":
+                    l_d0[r] = sum(v * b_static[c] for c, v, _, _ in row)
         self._elements = tab["elements"]
         self.n_internal = ns
         n_el = len(el_law)
@@ -552,7 +584,7 @@ class TopologySystem:
             el_law=np.array(el_law, dtype=np.int64), el_row=np.array(el_row, dtype=np.int64),
             el_par=np.array(el_par, dtype=np.int64),
             el_state=np.array(el_state, dtype=np.int64), par=np.array(par + [0.0], dtype=float),
-            l_ptr=l_ptr, l_idx=l_idx, l_val=l_val, l_pair=l_pair, l_dof=l_dof,
+            l_ptr=l_ptr, l_idx=l_idx, l_val=l_val, l_pair=l_pair, l_dof=l_dof, l_d0=l_d0,
             x_ptr=x_ptr, x_idx=x_idx, x_val=x_val,
             mband0=mband, bw=bw, perm=perm, iperm=iperm,
             speed=self.speed, gravity=float(gravity),
@@ -823,7 +855,7 @@ class TopologySystem:
             law, p0 = int(D.el_law[e]), int(D.el_par[e])
             for li, row in enumerate(range(D.el_row[e], D.el_row[e + 1])):
                 sl = slice(D.l_ptr[row], D.l_ptr[row + 1])
-                d = float(D.l_val[sl] @ b[D.l_idx[sl]])
+                d = float(D.l_val[sl] @ b[D.l_idx[sl]]) - D.l_d0[row]
                 if law in (0, 1):
                     E += 0.5 * D.par[p0 + 2 * li] * d * d
                 elif law in (2, 3):
