@@ -17,7 +17,7 @@ by a first short run and not counted) and the ratio topology / talgo in the same
 second row does the same with the 13-car set of ``examples/talgo_like_13.toml`` (the demo
 train; direct backends only), with CVODE's step counts; ``scaling``: wall time per simulated
 second for 7, 14, 28 and 56 running gears (2 s each) and its log-log slope against the
-number of bodies.
+number of bodies; ``power_heads``: the 13-car set between power cars on the same curve.
 """
 
 from __future__ import annotations
@@ -78,6 +78,7 @@ def run(quick: bool = False):
     if not quick:
         rows.append(_row("talgo_like_13.toml", ("talgo", "topology"), quick))
         rows.append(scaling())
+        rows.append(power_heads())
     return rows
 
 
@@ -118,3 +119,34 @@ def scaling(sizes=(7, 14, 28, 56), t_end=2.0):
     row["loglog_slope"] = float(np.polyfit(np.log(bodies), np.log(cost), 1)[0]) if len(
         sizes) > 1 else math.nan
     return row
+
+
+def power_heads(t_end=T_END, repeats=2):
+    """The 13-car set between two power cars (``examples/talgo_like_13_power_heads.toml``,
+    208 m) on ``examples/curve_R1500.toml`` with its initial straight lengthened to 300 m (the
+    set is longer than the 200 m straight) at a_nc = 1.2 m/s², from its static equilibrium,
+    direct CVODE backend: simulated s per wall s (issue vehicle-topology: target ≥ 30)."""
+    import tomllib
+    from raildyn.model.assembly import assemble
+    from raildyn.simulation import resolve_speed, static_equilibrium
+    from raildyn.simulation.integrate import integrate
+    from raildyn.simulation.topology_system import TopologySystem
+    from raildyn.spec.train import NonlinearData
+    from raildyn.spec.vehicles import load
+    from raildyn.track.spec import parse_track
+    raw = tomllib.loads((EX / "curve_R1500.toml").read_text())
+    raw["segments"][0]["length"] = 300.0
+    track = parse_track(raw)
+    speed = resolve_speed(track, alat=1.2)
+    system = TopologySystem(assemble(load(EX / "talgo_like_13_power_heads.toml")), track, speed,
+                            nonlinear=NonlinearData())
+    x0 = static_equilibrium(system, 0.0)
+    integrate(system, x0, 0.05)
+    best, r = None, None
+    for _ in range(repeats):
+        r = integrate(system, x0, t_end)
+        rate = float(r["t"][-1]) / r["wall_s"]
+        best = rate if best is None else max(best, rate)
+    return {"name": "talgo_like_13_power_heads", "speed": speed, "status": r["status"],
+            "states": system.n_states, "half_band": system.half_band,
+            "sim_s_per_wall_s": best, "steps": r["solver_stats"].get("steps", 0)}

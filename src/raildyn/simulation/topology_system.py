@@ -382,9 +382,10 @@ class TopologySystem:
     gravity : float, optional
         g [m/s²]; default ``model.description.options.gravity``.
     jacobian_band : int, optional
-        Half bandwidth (in states) of the Jacobian kept for CVODE's band solver; default twice
-        the reach of the forces in the state ordered along the train (the coupling through
-        M⁻¹ beyond it decays), at most n_states − 1 (the whole matrix).
+        Half bandwidth (in states) of the Jacobian kept for CVODE's band solver; default the
+        reach of the forces in the state ordered along the train (the coupling through M⁻¹
+        beyond it decays; twice that band costs 20 % more on the 13-car set between power
+        cars for the same steps), at most n_states − 1 (the whole matrix).
 
     Notes
     -----
@@ -719,7 +720,7 @@ class TopologySystem:
         row_state = np.concatenate([pos_v, pos_s[:ns]])
         reach = max([abs(int(row_state[r]) - c) for c in range(n) for r in pattern[c]] + [1])
         if jacobian_band is None:
-            hb = min(n - 1, 2 * reach)
+            hb = min(n - 1, reach)
         else:
             if not (isinstance(jacobian_band, (int, np.integer)) and jacobian_band >= 1):
                 raise InputError("jacobian_band", f"got {jacobian_band!r}; expected an "
