@@ -109,3 +109,26 @@ def test_bump_stop_inside_clearance_adds_nothing_linear_and_stiffness_at_zero_cl
         topo = _two_bodies([c])
         assert len(build_elements(topo.connections, BuildContext(eliminate(topo, 0.75)))) \
             == expected
+
+
+def test_series_dampers_carry_no_static_load():
+    """A body on two equal vertical springs at ±2 m: each station carries half its weight,
+    whatever series (Maxwell) damper acts beside them — its damper relaxes statically."""
+    from raildyn.model.builders import model_from_topology
+    body = Body("a", "carbody", 1000.0, (100.0, 200.0, 300.0),
+                markers=(Marker("r", -2.0, 0.0, 0.0), Marker("f", 2.0, 0.0, 0.0),
+                         Marker("d", 1.0, 0.0, 0.0)))
+    spring = check_params("spring_damper", {"kz": 1e6, "ky": 1e6}, "s")
+    damper = check_params("series_damper", {"axis": "z", "series_stiffness": 5e6,
+                                            "damping": 1e4}, "d")
+    conns = [Connection("rear", "spring_damper", "a", "r", "track", station=0, params=spring),
+             Connection("front", "spring_damper", "a", "f", "track", station=1, params=spring)]
+
+    class _Contact:
+        e0 = 0.75
+    for extra in ([], [Connection("damper", "series_damper", "a", "d", "frame",
+                                  params=damper)]):
+        topo = Topology((body,), tuple(conns + extra), (), tuple(_own("a")), 2)
+        model = model_from_topology(None, topo, contact=_Contact, geometry=None,
+                                    solid=(False, False), gravity=10.0)
+        np.testing.assert_allclose(model.axle_loads, [5000.0, 5000.0], rtol=1e-12)

@@ -25,7 +25,7 @@ from ..contact.linear import kalker_linear_wheelset
 from ..errors import InputError
 from ..spec.schema import Field
 from .elements import Element
-from .topology import TRACK, Connection, Reduction
+from .topology import FRAME, TRACK, Connection, Reduction
 from .track_inputs import contact_inputs, track_rows
 
 __all__ = ["ElementKind", "KINDS", "register", "build_elements", "BuildContext",
@@ -125,6 +125,8 @@ def _relative(c: Connection, red: Reduction) -> tuple[np.ndarray, np.ndarray]:
         Jb, Eb = np.zeros_like(Ja), np.zeros_like(Ea)
         Eb[1, 3 * c.station] = 1.0
         Eb[2, 3 * c.station + 1] = 1.0
+    elif c.body_b == FRAME:     # a fixed point
+        Jb, Eb = np.zeros_like(Ja), np.zeros_like(Ea)
     else:
         Jb, Eb = red.marker_rows(c.body_b, c.marker_b)
     return Ja - Jb, Ea - Eb
@@ -133,7 +135,7 @@ def _relative(c: Connection, red: Reduction) -> tuple[np.ndarray, np.ndarray]:
 def _relative_rotation(c: Connection, red: Reduction) -> tuple[np.ndarray, np.ndarray]:
     """Rotation of body a minus body b (φ, χ, ψ), (3, n) and (3, n_r)."""
     Ja, Ea = red.rotation_rows(c.body_a, c.marker_a)
-    if c.body_b == TRACK:
+    if c.body_b in (TRACK, FRAME):
         return Ja, Ea
     Jb, Eb = red.rotation_rows(c.body_b, c.marker_b)
     return Ja - Jb, Ea - Eb

@@ -75,7 +75,8 @@ def static_wheel_loads(red: Reduction, elements, gravity: float) -> np.ndarray:
     """Static vertical load on each station's wheels [N], the rails' reactions to gravity.
 
     The bodies' weights act on their vertical degrees of freedom; the independent coordinates
-    settle where the suspension balances them (K q = Tᵀ F_g, contact left out), and the load
+    settle where the suspension balances them (K q = Tᵀ F_g, contact left out; series
+    spring–dampers carry no static force), and the load
     under station j is the generalised force conjugate to the level input there,
     ``∂Π/∂r_level,j = Σ_e E_eᵀ k_e J_e q + Σ_bodies m g T_r[z, level_j]`` (Π the potential
     energy; the rail holding a body up does the work of its level's displacement).
@@ -83,13 +84,12 @@ def static_wheel_loads(red: Reduction, elements, gravity: float) -> np.ndarray:
     n, nr = red.T.shape[1], red.T_r.shape[1]
     rows, cols, vals = [], [], []
     for e in elements:      # each adds its own few columns (linear in the train's size)
-        for local in ((e.stiffness if e.mass is None else None),
-                      (None if e.series_stiffness is None else np.diag(e.series_stiffness))):
-            if local is not None:
-                c, block = e.project_compact(local)
-                rows.append(np.repeat(c, c.size))
-                cols.append(np.tile(c, c.size))
-                vals.append(block.ravel())
+        # a series (Maxwell) element carries no static force: its damper relaxes
+        if e.stiffness is not None and e.mass is None:
+            c, block = e.project_compact(e.stiffness)
+            rows.append(np.repeat(c, c.size))
+            cols.append(np.tile(c, c.size))
+            vals.append(block.ravel())
     K = scipy.sparse.csc_matrix((np.concatenate(vals), (np.concatenate(rows),
                                                         np.concatenate(cols))), shape=(n, n))
     F_b = np.zeros(red.T.shape[0])
