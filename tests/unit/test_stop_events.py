@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from raildyn.errors import InputError
-from raildyn.simulation.integrate import Events, _check_events
+from raildyn.simulation.events import Events
+from raildyn.simulation.events import contact_checks as _check_events
 
 N_RODALES = 4
 AXLE = np.array([100e3, 120e3, 120e3, 100e3])            # static axle loads P [N]

@@ -34,14 +34,13 @@ from __future__ import annotations
 
 import math
 import time as _time
-from dataclasses import dataclass
 
-import numba
 import numpy as np
 
-from ..errors import InputError
 from ..contact.criteria import nadal_limit  # re-exported: the stop event uses it
+from ..errors import InputError
 from ..progress import Progress
+from .events import Events, _scan_events
 from .system import NonlinearSystem
 
 __all__ = ["Events", "integrate", "METHODS", "nadal_limit"]
@@ -58,189 +57,11 @@ JACOBIANS = ("coloured", "difference-quotient")
 CVODE's own banded ``difference-quotient`` (one right-hand-side call per band group)."""
 
 
-@dataclass(frozen=True)
-class Events:
-    """Stop conditions of a run.
-
-    Attributes
-    ----------
-    table_range : bool
-        Stop when a rodal leaves the contact table's range.
-    nadal_duration : float or None
-        Stop when a wheel's Y/Q stays above its Nadal limit for longer than this [s];
-        None: do not stop.
-    divergence_limit : float
-        Stop when a rodal's lateral displacement exceeds this [m] or the state is not finite.
-    lift_off : bool
-        Stop when a wheel lifts off its rail (vertical or normal force ≤ 0, ΔQ/Q ≥ 1).
-    delta_q_limit : float or None
-        Stop when a wheel's unloading ΔQ/Q reaches this [-] (e.g. 0.6); None: do not stop.
-    prudhomme : bool
-        Stop when a running gear's |ΣY| exceeds its Prud'homme limit 10 kN + P/3.
-    """
-
-    table_range: bool = True
-    nadal_duration: float | None = 0.05
-    divergence_limit: float = 0.05
-    lift_off: bool = True
-    delta_q_limit: float | None = None
-    prudhomme: bool = False
-
-    @classmethod
-    def from_any(cls, events) -> "Events":
-        if events is None:
-            return cls()
-        if isinstance(events, Events):
-            return events
-        if isinstance(events, dict):
-            allowed = ("table_range", "nadal_duration", "divergence_limit", "lift_off",
-                       "delta_q_limit", "prudhomme")
-            unknown = sorted(set(events) - set(allowed))
-            if unknown:
-                raise InputError(f"events.{unknown[0]}", "unknown event option; allowed: "
-                                 + ", ".join(allowed))
-            ev = cls(**events)
-            if ev.delta_q_limit is not None and (
-                    isinstance(ev.delta_q_limit, bool)
-                    or not isinstance(ev.delta_q_limit, (int, float))
-                    or not 0.0 < ev.delta_q_limit <= 1.0):
-                raise InputError("events.delta_q_limit", f"got {ev.delta_q_limit!r}; expected "
-                                 "a ratio ΔQ/Q in (0, 1] or None")
-            if ev.nadal_duration is not None and not ev.nadal_duration >= 0:
-                raise InputError("events.nadal_duration", f"got {ev.nadal_duration!r}; "
-                                 "expected a duration >= 0 s or None")
-            if not ev.divergence_limit > 0:
-                raise InputError("events.divergence_limit", f"got {ev.divergence_limit!r}; "
-                                 "expected a displacement > 0 m")
-            return ev
-        raise InputError("events", f"got {events!r}; expected None, an Events or a dict")
-
-
-@numba.njit(cache=True)
-def _scan_events(x, diag_w, diag_r, table_limit, divergence_limit, nadal_lim, timer, dt,
-                 nadal_duration):
-    """Compiled core of :func:`_check_events`: (code, rodal, wheel) with code 0 (none),
-    1 (state not finite), 2 (table range: first rodal beyond ``table_limit``), 3 (divergence:
-    largest displacement), 4 (Nadal: longest exceedance; ``nadal_duration`` < 0 disables it).
-    Advances the Nadal timers by ``dt``."""
-    for i in range(x.shape[0]):
-        if not math.isfinite(x[i]):
-            return 1, 0, 0
-    n = diag_r.shape[0]
-    jmax = 0
-    umax = -1.0
-    for j in range(n):
-        au = abs(diag_r[j, 4])
-        if au > table_limit:
-            return 2, j, 0
-        if au > umax:
-            umax, jmax = au, j
-    if umax > divergence_limit:
-        return 3, jmax, 0
-    if nadal_duration < 0.0:
-        return 0, 0, 0
-    tmax, jt, wt = -1.0, 0, 0
-    for j in range(n):
-        for w in range(2):
-            Q = diag_w[j, w, 0]
-            # Y/Q above the limit, a wheel without a positive Q counting as above it
-            if diag_w[j, w, 1] > nadal_lim * Q or not Q > 0.0:
-                timer[j, w] += dt
-            else:
-                timer[j, w] = 0.0
-            if timer[j, w] > tmax:
-                tmax, jt, wt = timer[j, w], j, w
-    if tmax > nadal_duration:
-        return 4, jt, wt
-    return 0, 0, 0
-
-
-def _where(system, j, t):
-    """``" at t = … s, s = … m"``: the time and the track position of rodal j's coupling."""
-    if t is None:
-        return ""
-    s0 = getattr(system, "s0", None)
-    pos = (f", s = {float(s0[j]) + system.speed * t:.1f} m" if s0 is not None
-           and len(s0) > j else "")
-    return f" at t = {t:.3f} s{pos}"
-
-
-def _check_validity(system, diag_w, ev, t):
-    """Lift-off, ΔQ/Q and Prud'homme ΣY events: (kind, message) or None."""
-    Q, Y, N = diag_w[:, :, 0], diag_w[:, :, 1], diag_w[:, :, 2]
-    side = ("left", "right")
-    model = getattr(system, "model", None)
-    q0 = 0.5 * model.axle_loads if model is not None else None
-    if ev.lift_off:
-        off = ~((Q > 0.0) & (N > 0.0))
-        if off.any():
-            j, w = (int(i) for i in np.argwhere(off)[0])
-            dq = f" (ΔQ/Q = {(q0[j] - Q[j, w]) / q0[j]:.2f})" if q0 is not None else ""
-            return "lift_off", (f"wheel lift-off: rodal {j + 1} {side[w]} wheel, vertical "
-                                f"force Q = {Q[j, w]:.4g} N, normal force N = {N[j, w]:.4g} N"
-                                f"{dq}{_where(system, j, t)}; the rigid-contact model is no "
-                                "longer valid")
-    if ev.delta_q_limit is not None and q0 is not None:
-        dq = (q0[:, None] - Q) / q0[:, None]
-        if (dq >= ev.delta_q_limit).any():
-            j, w = np.unravel_index(int(np.argmax(dq)), dq.shape)
-            return "delta_q", (f"ΔQ/Q = {dq[j, w]:.3f} of rodal {j + 1} {side[w]} wheel at or "
-                               f"above the limit {ev.delta_q_limit:g}{_where(system, j, t)}")
-    if ev.prudhomme and model is not None:
-        sum_y = np.abs(Y[:, 0] - Y[:, 1])
-        lim = 10e3 + model.axle_loads / 3.0
-        ratio = sum_y / lim
-        if (ratio > 1.0).any():
-            j = int(np.argmax(ratio))
-            return "prudhomme", (f"Prud'homme: |ΣY| = {sum_y[j] / 1e3:.2f} kN of rodal {j + 1} "
-                                 f"above its limit 10 kN + P/3 = {lim[j] / 1e3:.2f} kN"
-                                 f"{_where(system, j, t)}")
-    return None
-
-
-def _check_events(system, x, diag_w, diag_r, ev, state, dt, t=None):
-    """Return a stop reason (kind, message) or None; ``state`` carries the Nadal exceedance
-    timers and the wheels' Nadal limit, computed once. ``t`` [s] places the messages."""
-    lim = state.get("nadal_limit")
-    if lim is None:
-        lim = state["nadal_limit"] = float(nadal_limit(system.nadal_angle, system.friction))
-        table = (float(system.table.u[-1]) if ev.table_range and system.table is not None
-                 else math.inf)
-        state["table_limit"] = table
-    code, j, w = _scan_events(x, diag_w, diag_r, state["table_limit"], ev.divergence_limit,
-                              lim, state["nadal"], dt,
-                              -1.0 if ev.nadal_duration is None else ev.nadal_duration)
-    if code == 1:
-        return "divergence", ("the state is not finite"
-                              + (f" at t = {t:.3f} s" if t is not None else ""))
-    if code in (0, 4):       # a wheel off its rail is the true reason, not its Y/Q
-        stop = _check_validity(system, diag_w, ev, t)
-        if stop:
-            return stop
-    if code == 0:
-        return None
-    uc = diag_r[j, 4]
-    if code == 2:
-        return "table_range", (f"rodal {j + 1}: lateral displacement {uc * 1e3:.2f} mm "
-                               f"beyond the contact table (±{state['table_limit'] * 1e3:.1f} mm)"
-                               + _where(system, j, t))
-    if code == 3:
-        return "divergence", (f"rodal {j + 1}: lateral displacement {uc * 1e3:.1f} mm above "
-                              f"the divergence limit {ev.divergence_limit * 1e3:.1f} mm"
-                              + _where(system, j, t))
-    return "nadal", (f"rodal {j + 1} {'left' if w == 0 else 'right'} wheel: Y/Q above "
-                     f"the Nadal limit for more than {ev.nadal_duration:g} s"
-                     + _where(system, j, t))
-
-
 def _stop(system, x, diag_w, diag_r, ev, state, dt, t):
-    """The stop events the system declares (``system.stop_events``: objects with ``name``
-    and ``check(system, x, wheel, body, events, state, dt, t) -> (kind, message) | None``),
-    checked in order; a system that declares none gets :func:`_check_events`."""
-    declared = getattr(system, "stop_events", None)
-    if declared is None:
-        return _check_events(system, x, diag_w, diag_r, ev, state, dt, t=t)
-    for event in declared:
+    """The stop events the system declares (``system.stop_events``: :class:`StopEvent`s with
+    ``check(system, x, wheel, body, events, state, dt, t) -> (kind, message) | None``),
+    checked in order."""
+    for event in system.stop_events:
         stop = event.check(system, x, diag_w, diag_r, ev, state, dt, t)
         if stop:
             return stop

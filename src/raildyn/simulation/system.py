@@ -28,6 +28,7 @@ from ..spec.train import Train
 from ..track.alignment import build_alignment
 from ..track.spec import Track
 from . import nonlinear as nl
+from .events import CONTACT_CHECKS
 
 __all__ = ["NonlinearSystem", "contact_table_for", "kernel_table", "CONTACT_MODELS"]
 
@@ -140,6 +141,8 @@ class NonlinearSystem:
     jacobian_band_stations: int = 3
     irregularities: object = None
     arrays: dict = field(default_factory=dict, repr=False)
+    #: what the integrator checks after every output point (:mod:`raildyn.simulation.events`)
+    stop_events: tuple = (CONTACT_CHECKS,)
 
     def __post_init__(self):
         tr = self.train

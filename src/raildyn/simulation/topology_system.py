@@ -28,20 +28,11 @@ from ..model.kinds import KINDS, BuildContext
 from ..model.topology import BODY_DOFS, FRAME, TRACK, Reduction
 from ..track.alignment import build_alignment
 from . import topology_kernel as tk
+from .events import StopEvent, contact_checks
 
 __all__ = ["StopEvent", "TopologySystem"]
 
 _DOF = {d: i for i, d in enumerate(BODY_DOFS)}
-
-
-@dataclass(frozen=True)
-class StopEvent:
-    """A stop condition a system declares: ``check(system, x, wheel, body, events, state, dt,
-    t)`` returns ``(kind, message)`` or None after every output point."""
-
-    name: str
-    check: object
-    doc: str = ""
 
 
 def _contact_stop(system, x, dw, dr, ev, state, dt, t):
@@ -49,8 +40,7 @@ def _contact_stop(system, x, dw, dr, ev, state, dt, t):
     Prud'homme) on the same diagnostics columns, the messages naming the contact body."""
     import re
 
-    from .integrate import _check_events
-    stop = _check_events(system, x, dw, dr, ev, state, dt, t)
+    stop = contact_checks(system, x, dw, dr, ev, state, dt, t)
     if stop is None:
         return None
     names = system.contact_bodies
