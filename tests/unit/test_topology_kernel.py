@@ -2,7 +2,6 @@
 energy, static wheel loads — for the Talgo set and a conventional car on two bogies."""
 
 import dataclasses
-import math
 import tomllib
 from pathlib import Path
 from types import SimpleNamespace
@@ -18,22 +17,31 @@ from raildyn.model.builders import model_from_topology
 from raildyn.model.builders.talgo import assemble_talgo
 from raildyn.model.kind_laws import LAW_IDS, LAW_STATES, element_law, law_parameters
 from raildyn.model.kinds import KINDS, BuildContext, check_params
-from raildyn.model.topology import (Body, Connection, Constraint, Coordinate, Marker, Topology,
-                                    eliminate)
+from raildyn.model.topology import (
+    Body,
+    Connection,
+    Constraint,
+    Coordinate,
+    Marker,
+    Topology,
+    eliminate,
+    point_terms,
+)
 from raildyn.model.track_inputs import track_rows
 from raildyn.simulation import static_equilibrium
 from raildyn.simulation import topology_kernel as tk
 from raildyn.simulation.integrate import integrate
 from raildyn.simulation.topology_system import TopologySystem
 from raildyn.spec.train import ModelOptions, NonlinearData, parse
-from raildyn.track.spec import parse_track
+from raildyn.track.spec import load_track, parse_track
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 V = 30.0
 
 
-def talgo_train(damping=1.0, restrained=True):
+def talgo_train(damping=1.0, restrained=True, gravity_roll=False):
     raw = tomllib.loads((EXAMPLES / "talgo_like_5.toml").read_text())
+    raw.setdefault("model", {})["carbody_gravity_roll"] = gravity_roll
     if restrained:
         end = dict(condition="restrained", lateral_stiffness=2e6, lateral_damping=2e5 * damping,
                    yaw_stiffness=5e7, yaw_damping=1e6 * damping)
@@ -51,89 +59,161 @@ def straight_track(length=2000.0):
                         "segments": [{"type": "straight", "length": length}]})
 
 
+def _contact_data():
+    base = talgo_train()
+    con = dataclasses.replace(base.contact, f11=6.5e6)
+    return con, joly_geometry(con.gamma0, con.e0, con.r0, con.rho_wheel, con.rho_rail)
+
+
+_C5 = ("y", "z", "roll", "pitch", "yaw")
+
+
+def _own_coordinates(body, dofs=_C5):
+    return [Coordinate(f"{body.name} {d}", (((body.name, d), 1.0),), "m" if d in "yz" else "rad")
+            for d in dofs]
+
+
+def _bogie(k, x, first_station, n_stations, con, geo, damping):
+    """Bogie ``k`` (1-based) centred at x along the train with two solid wheelsets 2.5 m apart:
+    its bodies, primary connections, contact constraints and coordinates."""
+    hb = 0.6
+    bm = [Marker("bolster", 0.0, 0.0, 0.9 - hb), Marker("yaw L", 2.0, 1.3, 0.0),
+          Marker("yaw R", 2.0, -1.3, 0.0)]
+    for a, xa in (("1", -1.25), ("2", 1.25)):
+        for side, y in (("L", 1.0), ("R", -1.0)):
+            bm.append(Marker(f"box {a}{side}", xa, y, con.r0 - hb))
+    bogie = Body(f"bogie {k}", "bogie", 3.0e3, (2.0e3, 3.0e3, 3.5e3), markers=tuple(bm), x=x,
+                 height=hb)
+    bodies, conns, cons, coords = [bogie], [], [], _own_coordinates(bogie)
+    for i, (a, xa) in enumerate((("1", -1.25), ("2", 1.25))):
+        j = first_station + i
+        ws = Body(f"wheelset {j + 1}", "wheelset", 1.5e3, (800.0, 0.0, 800.0),
+                  dofs=("y", "z", "roll", "yaw"),
+                  markers=(Marker("box L", 0.0, 1.0, 0.0), Marker("box R", 0.0, -1.0, 0.0)),
+                  station=j, x=x + xa, height=con.r0, spin_inertia=120.0, wheel_radius=con.r0)
+        bodies.append(ws)
+        rows = track_rows(j, n_stations, geo, con.e0, con.r0)
+        cons.append(Constraint(f"contact {j + 1} vertical", (((ws.name, "z"), 1.0),),
+                               rows["level"], kind="contact"))
+        cons.append(Constraint(f"contact {j + 1} roll", (((ws.name, "roll"), 1.0),
+                                                          ((ws.name, "y"), -geo.roll_slope)),
+                               rows["theta"], kind="contact"))
+        coords += _own_coordinates(ws, ("y", "yaw"))
+        conns.append(Connection(f"contact {j + 1}", "wheel_rail_contact", ws.name, "",
+                                "track", station=j))
+        for side in ("L", "R"):
+            conns.append(Connection(
+                f"primary {j + 1}{side}", "spring_damper", bogie.name, f"box {a}{side}",
+                ws.name, f"box {side}", params=check_params("spring_damper", dict(
+                    kx=1.0e7, ky=5.0e6, kz=1.0e6, cz=1.0e4 * damping), "p")))
+    return bodies, conns, cons, coords
+
+
+def _secondary(car, car_marker, bogie, k, damping, dampers):
+    """Air-spring pair, anti-roll bar, bump stop and (optionally) yaw and lateral dampers
+    between a carbody marker and a bogie's bolster."""
+    conns = [Connection(f"secondary {k}", "air_spring_pair", car.name, car_marker, bogie.name,
+                        "bolster", params=check_params("air_spring_pair", dict(
+                            lateral_stiffness=1.5e5, lateral_damping=1e4 * damping,
+                            vertical_stiffness=3e5, vertical_damping=2e4 * damping,
+                            semi_spacing=1.0), "s")),
+             Connection(f"anti-roll bar {k}", "anti_roll_bar", car.name, car_marker,
+                        bogie.name, "bolster",
+                        params=check_params("anti_roll_bar", dict(k_roll=1.0e6), "a")),
+             Connection(f"bump stop {k}", "bump_stop", car.name, car_marker, bogie.name,
+                        "bolster", params=check_params(
+                            "bump_stop", dict(clearance=0.03, stiffness=5e6), "b"))]
+    if dampers:
+        for side in ("L", "R"):
+            conns.append(Connection(
+                f"yaw damper {k}{side}", "series_damper", car.name, f"{car_marker} yaw {side}",
+                bogie.name, f"yaw {side}", params=check_params(
+                    "series_damper", dict(axis="x", series_stiffness=5e6, damping=2e5,
+                                          blow_off_force=8e3, blow_off_damping=1e4), "y")))
+        conns.append(Connection(
+            f"lateral damper {k}", "series_damper", car.name, car_marker, bogie.name,
+            "bolster", params=check_params(
+                "series_damper", dict(axis="y", series_stiffness=3e6, damping=3e4), "l")))
+    return conns
+
+
+def _car_markers(name, x, hc):
+    out = [Marker(name, x, 0.0, 0.9 - hc)]
+    for side, y in (("L", 1.3), ("R", -1.3)):
+        out.append(Marker(f"{name} yaw {side}", x + 2.0, y, 0.6 - hc))
+    return out
+
+
+def _model(name, bodies, conns, cons, coords, n_stations, con, geo):
+    topo = Topology(tuple(bodies), tuple(conns), tuple(cons), tuple(coords), n_stations)
+    desc = SimpleNamespace(name=name, contact=con, nonlinear=NonlinearData(),
+                           options=ModelOptions())
+    return model_from_topology(desc, topo, contact=con, geometry=geo,
+                               solid=(True,) * n_stations, gravity=9.81)
+
+
 def bogie_car(damping=1.0, dampers=True):
     """A conventional car on two bogies with two solid wheelsets each, built with the topology
     API: primary spring–dampers per axlebox, secondary air-spring pairs, anti-roll bars,
     yaw dampers (series, axis x) and lateral dampers (series, axis y), lateral bump stops with
     a 30 mm clearance. Representative parameters (not a particular vehicle)."""
-    base = talgo_train()
-    con = dataclasses.replace(base.contact, f11=6.5e6)
-    geo = joly_geometry(con.gamma0, con.e0, con.r0, con.rho_wheel, con.rho_rail)
-    hc, hb = 1.7, 0.6                  # heights above the rail of car and bogie centres [m]
-    xc = 10.75                         # car centre from the rear wheelset [m]
-    car_m = [Marker("front bolster", 9.5, 0.0, 0.9 - hc), Marker("rear bolster", -9.5, 0.0, 0.9 - hc)]
-    for side, y in (("L", 1.3), ("R", -1.3)):
-        for name, x in (("front", 9.5), ("rear", -9.5)):
-            car_m.append(Marker(f"{name} yaw {side}", x + 2.0, y, 0.6 - hc))
-    car = Body("car 1", "carbody", 40e3, (1.0e5, 2.0e6, 2.0e6), markers=tuple(car_m), x=xc,
-               height=hc)
-    bodies, conns, cons, coords = [car], [], [], []
-    c5 = ("y", "z", "roll", "pitch", "yaw")
-    coords += [Coordinate(f"car {d}", (((car.name, d), 1.0),), "m" if d in "yz" else "rad")
-               for d in c5]
-    j = 0
+    con, geo = _contact_data()
+    hc, xc = 1.7, 10.75          # car centre height above the rail, from the rear wheelset [m]
+    car = Body("car 1", "carbody", 40e3, (1.0e5, 2.0e6, 2.0e6), markers=tuple(
+        _car_markers("rear bolster", -9.5, hc) + _car_markers("front bolster", 9.5, hc)),
+        x=xc, height=hc)
+    bodies, conns, cons, coords = [car], [], [], _own_coordinates(car)
     for k, (name, xb) in enumerate((("rear", -9.5), ("front", 9.5))):
-        bm = [Marker("bolster", 0.0, 0.0, 0.9 - hb), Marker("yaw L", 2.0, 1.3, 0.0),
-              Marker("yaw R", 2.0, -1.3, 0.0)]
-        for a, xa in (("1", -1.25), ("2", 1.25)):
-            for side, y in (("L", 1.0), ("R", -1.0)):
-                bm.append(Marker(f"box {a}{side}", xa, y, con.r0 - hb))
-        bogie = Body(f"bogie {k + 1}", "bogie", 3.0e3, (2.0e3, 3.0e3, 3.5e3), markers=tuple(bm),
-                     x=xc + xb, height=hb)
-        bodies.append(bogie)
-        coords += [Coordinate(f"bogie {k + 1} {d}", (((bogie.name, d), 1.0),),
-                              "m" if d in "yz" else "rad") for d in c5]
-        conns.append(Connection(f"secondary {k + 1}", "air_spring_pair", car.name,
-                                f"{name} bolster", bogie.name, "bolster", params=check_params(
-                                    "air_spring_pair", dict(
-                                        lateral_stiffness=1.5e5, lateral_damping=1e4 * damping,
-                                        vertical_stiffness=3e5, vertical_damping=2e4 * damping,
-                                        semi_spacing=1.0), "s")))
-        conns.append(Connection(f"anti-roll bar {k + 1}", "anti_roll_bar", car.name,
-                                f"{name} bolster", bogie.name, "bolster",
-                                params=check_params("anti_roll_bar", dict(k_roll=1.0e6), "a")))
-        conns.append(Connection(f"bump stop {k + 1}", "bump_stop", car.name, f"{name} bolster",
-                                bogie.name, "bolster", params=check_params(
-                                    "bump_stop", dict(clearance=0.03, stiffness=5e6), "b")))
-        if dampers:
-            for side in ("L", "R"):
-                conns.append(Connection(
-                    f"yaw damper {k + 1}{side}", "series_damper", car.name,
-                    f"{name} yaw {side}", bogie.name, f"yaw {side}", params=check_params(
-                        "series_damper", dict(axis="x", series_stiffness=5e6, damping=2e5,
-                                              blow_off_force=8e3, blow_off_damping=1e4), "y")))
-            conns.append(Connection(
-                f"lateral damper {k + 1}", "series_damper", car.name, f"{name} bolster",
-                bogie.name, "bolster", params=check_params(
-                    "series_damper", dict(axis="y", series_stiffness=3e6, damping=3e4), "l")))
-        for a, xa in (("1", -1.25), ("2", 1.25)):
-            ws = Body(f"wheelset {j + 1}", "wheelset", 1.5e3, (800.0, 0.0, 800.0),
-                      dofs=("y", "z", "roll", "yaw"),
-                      markers=(Marker("box L", 0.0, 1.0, 0.0), Marker("box R", 0.0, -1.0, 0.0)),
-                      station=j, x=xc + xb + xa, height=con.r0, spin_inertia=120.0,
-                      wheel_radius=con.r0)
-            bodies.append(ws)
-            rows = track_rows(j, 4, geo, con.e0, con.r0)
-            cons.append(Constraint(f"contact {j + 1} vertical", (((ws.name, "z"), 1.0),),
-                                   rows["level"], kind="contact"))
-            cons.append(Constraint(f"contact {j + 1} roll", (((ws.name, "roll"), 1.0),
-                                                              ((ws.name, "y"), -geo.roll_slope)),
-                                   rows["theta"], kind="contact"))
-            coords += [Coordinate(f"wheelset {j + 1} y", (((ws.name, "y"), 1.0),)),
-                       Coordinate(f"wheelset {j + 1} yaw", (((ws.name, "yaw"), 1.0),), "rad")]
-            conns.append(Connection(f"contact {j + 1}", "wheel_rail_contact", ws.name, "",
-                                    "track", station=j))
-            for side in ("L", "R"):
-                conns.append(Connection(
-                    f"primary {j + 1}{side}", "spring_damper", bogie.name, f"box {a}{side}",
-                    ws.name, f"box {side}", params=check_params("spring_damper", dict(
-                        kx=1.0e7, ky=5.0e6, kz=1.0e6, cz=1.0e4 * damping), "p")))
-            j += 1
-    topo = Topology(tuple(bodies), tuple(conns), tuple(cons), tuple(coords), 4)
-    desc = SimpleNamespace(name="bogie car", contact=con, nonlinear=NonlinearData(),
-                           options=ModelOptions())
-    return model_from_topology(desc, topo, contact=con, geometry=geo, solid=(True,) * 4,
-                               gravity=9.81)
+        b, c, k_, q = _bogie(k + 1, xc + xb, 2 * k, 4, con, geo, damping)
+        bodies += b
+        cons += k_
+        coords += q
+        conns += _secondary(car, f"{name} bolster", b[0], k + 1, damping, dampers) + c
+    return _model("bogie car", bodies, conns, cons, coords, 4, con, geo)
+
+
+def jakobs_pair(damping=1.0, dampers=True):
+    """Two carbodies articulated (spherical joint) above a shared middle bogie, on three
+    bogies with two solid wheelsets each (a Jakobs set's unit): the rear car has its own five
+    coordinates, the front car only its rotations (its articulation point follows the rear
+    car's front end); secondary suspension from each bogie to the car(s) above it, an
+    inter-car rotational spring–damper at the joint. Representative parameters."""
+    con, geo = _contact_data()
+    hc, a = 1.7, 18.7                  # car height above the rail, articulation spacing [m]
+    x0 = 1.25
+    cars = []
+    for k in range(2):
+        xc = x0 + (k + 0.5) * a
+        markers = [Marker("rear", -0.5 * a, 0.0, 0.9 - hc), Marker("front", 0.5 * a, 0.0,
+                                                                  0.9 - hc)]
+        markers += _car_markers("rear bolster", -0.5 * a + (0.0 if k == 0 else 1.0), hc)
+        markers += _car_markers("front bolster", 0.5 * a - (1.0 if k == 0 else 0.0), hc)
+        cars.append(Body(f"car {k + 1}", "carbody", 30e3, (0.8e5, 1.5e6, 1.5e6),
+                         markers=tuple(markers), x=xc, height=hc))
+    bodies, conns, cons = list(cars), [], []
+    coords = _own_coordinates(cars[0]) + _own_coordinates(cars[1], ("roll", "pitch", "yaw"))
+    for axis in ("y", "z"):
+        cons.append(Constraint(f"articulation {axis}", point_terms(cars[0], "front", axis)
+                               + tuple((key, -v) for key, v in
+                                       point_terms(cars[1], "rear", axis))))
+    sec = [(cars[0], "rear bolster"), None, (cars[1], "front bolster")]
+    for k in range(3):
+        b, c, k_, q = _bogie(k + 1, x0 + k * a, 2 * k, 6, con, geo, damping)
+        bodies += b
+        cons += k_
+        coords += q
+        conns += c
+        if k == 1:      # the shared bogie carries both cars, 1 m either side of the joint
+            conns += _secondary(cars[0], "front bolster", b[0], 21, damping, False)
+            conns += _secondary(cars[1], "rear bolster", b[0], 22, damping, False)
+        else:
+            conns += _secondary(*sec[k], b[0], k + 1, damping, dampers)
+    conns.append(Connection("inter-car", "rotational_spring_damper", cars[1].name, "rear",
+                            cars[0].name, "front", params=check_params(
+                                "rotational_spring_damper", dict(
+                                    k_yaw=1e6, k_roll=5e5, c_yaw=2e5 * damping,
+                                    c_roll=2e4 * damping), "i")))
+    return _model("Jakobs pair", bodies, conns, cons, coords, 6, con, geo)
 
 
 def central_jacobian(system, t, x, h=1e-7):
@@ -177,8 +257,13 @@ def _kind_fixture(kind, params):
     b = Body("b", "bogie", 1e3, (1.0, 1.0, 1.0), markers=(Marker("m", -0.5, 0.3, 0.1),), x=0.0)
     coords = tuple(Coordinate(f"{bb.name}{d}", (((bb.name, d), 1.0),))
                    for bb in (a, b) for d in ("y", "z", "roll", "pitch", "yaw"))
-    conn = Connection("e", kind, "a", "m", "b", "m", params=check_params(kind, params, "e"),
-                      station=0)
+    if kind in ("track_restraint", "frame_restraint"):
+        other = "track" if kind == "track_restraint" else "frame"
+        conn = Connection("e", kind, "a", "m", other, params=check_params(kind, params, "e"),
+                          station=0)
+    else:
+        conn = Connection("e", kind, "a", "m", "b", "m", params=check_params(kind, params, "e"),
+                          station=0)
     topo = Topology((a, b), (conn,), (), coords, 1)
     red = eliminate(topo, 0.75)
     return conn, KINDS[kind].build(conn, BuildContext(red))
@@ -197,7 +282,20 @@ KIND_CASES = [
     ("rotational_series_damper", dict(rotation="yaw", series_stiffness=5e6, damping=2e5,
                                       lever_arm=1.2)),
     ("bump_stop", dict(clearance=0.0, stiffness=5e6)),
+    ("track_restraint", dict(lateral_stiffness=2e6, lateral_damping=2e5, yaw_stiffness=5e7,
+                             yaw_damping=1e6)),
+    ("frame_restraint", dict(lateral_stiffness=1e6, lateral_damping=1e4, yaw_stiffness=2e6,
+                             yaw_damping=1e4)),
 ]
+
+
+def test_every_kind_has_a_compiled_law_and_a_check():
+    """Every registered element kind names a compiled law of model.kind_laws (or is the
+    wheel–rail contact, the kernel's own code), and each is in the law-at-rest check below."""
+    for name, kind in KINDS.items():
+        assert kind.law in LAW_IDS or kind.law == "wheel_rail_contact", name
+    checked = {c[0] for c in KIND_CASES}
+    assert checked == {n for n, k in KINDS.items() if k.law != "wheel_rail_contact"}
 
 
 @pytest.mark.parametrize("kind, params", KIND_CASES, ids=[c[0] for c in KIND_CASES])
@@ -213,7 +311,7 @@ def test_compiled_law_at_rest_is_the_linear_element(kind, params):
         par = law_parameters(e, conn.params, law)
         h = 1e-7
 
-        def f_of(d, dd, s=0.0):
+        def f_of(d, dd, s=0.0, m=m, par=par):
             f = np.zeros(m)
             sdot = np.zeros(1)
             element_law(LAW_IDS[law], np.array(d, float), np.array(dd, float), m, par, 0,
@@ -264,35 +362,50 @@ def _linearisation_error(model, **kw):
     x0 = static_equilibrium(system, 0.0)
     J = central_jacobian(system, 0.0, x0)
     A = state_matrix(model, V)
-    Jc = np.zeros_like(J)
+    Jc = np.full_like(J, np.nan)                 # the system fills its band only
     system.jac(0.0, x0, None, Jc)
-    return system, x0, J, A, Jc
+    a = system.arrays
+    order = np.concatenate([a["pos_q"], a["pos_v"], a["pos_s"][:system.n_internal]])
+    return system, x0, J[np.ix_(order, order)], A, Jc[np.ix_(order, order)]
 
 
-@pytest.mark.parametrize("which", ["talgo", "bogie car"])
+@pytest.mark.parametrize("which", ["talgo", "talgo gravity roll", "bogie car", "jakobs"])
 def test_linearisation_on_straight_track_is_the_linear_model(which):
     """With Joly's geometry and Kalker's linear law the Jacobian of the kernel's right-hand
     side at the static equilibrium equals the linear state matrix A(V) of the same model
     (central differences, h = 1e-7): the Talgo set (restrained ends) and a conventional car on
-    two bogies with solid wheelsets, series yaw and lateral dampers. The system's own forward
-    -difference Jacobian agrees too."""
-    model = assemble_talgo(talgo_train()) if which == "talgo" else bogie_car()
-    system, x0, J, A, Jc = _linearisation_error(model)
+    two bogies with solid wheelsets, series yaw and lateral dampers; the Talgo set with the
+    carbodies' gravitational roll stiffness −m g h ([model] carbody_gravity_roll, carried as a
+    linear element on the carbody roll); two carbodies articulated above a shared bogie (a
+    Jakobs unit: a joint constraint between carbodies, the front car's lateral and vertical
+    from the rear car's). The system's own forward
+    -difference Jacobian (coloured, within its band) agrees too."""
+    # (the Jakobs unit without its series dampers: with them, see
+    # test_series_dampers_carry_no_static_load)
+    model = {"bogie car": bogie_car, "jakobs": lambda: jakobs_pair(dampers=False)}.get(
+        which, lambda: assemble_talgo(talgo_train(gravity_roll=which.endswith("roll"))))()
+    system, _, J, A, Jc = _linearisation_error(model)
+    if which.endswith("roll"):      # the term is there: A differs from the option off
+        A_off = state_matrix(assemble_talgo(talgo_train()), V)
+        assert np.max(np.abs(A - A_off)) > 100 * np.max(np.abs(J - A))
     assert J.shape == A.shape
     err = np.abs(J - A)
     assert np.max(err) < 1e-6 * np.max(np.abs(A))
-    assert np.max(np.abs(Jc - J)) < 1e-5 * np.max(np.abs(A))
+    band = ~np.isnan(Jc)
+    assert band.sum() >= 0.3 * band.size and np.all(np.diag(band))
+    assert np.max(np.abs(Jc - J)[band]) < 1e-5 * np.max(np.abs(A))
     if which == "bogie car":
         # the test can fail: the creep damping and the series dampers are in A
         assert system.n_internal == 6
         assert np.max(np.abs(state_matrix(model, 2 * V) - A)) > 1e3 * np.max(err)
 
 
-@pytest.mark.parametrize("which", ["talgo", "bogie car"])
+@pytest.mark.parametrize("which", ["talgo", "bogie car", "jakobs"])
 def test_static_wheel_loads_sum_to_the_weight(which):
     """In the kernel's static equilibrium (tabulated contact) the wheels' vertical forces sum to
     the train's weight and equal the linear model's static axle loads (rail reactions)."""
-    model = assemble_talgo(talgo_train()) if which == "talgo" else bogie_car()
+    model = {"talgo": lambda: assemble_talgo(talgo_train()), "bogie car": bogie_car,
+             "jakobs": lambda: jakobs_pair(dampers=False)}[which]()
     system = TopologySystem(model, straight_track(), V)
     x0 = static_equilibrium(system, 0.0)
     _, wheels, _, _ = system.diagnostics(0.0, x0)
@@ -302,13 +415,57 @@ def test_static_wheel_loads_sum_to_the_weight(which):
     np.testing.assert_allclose(Q.sum(axis=1), model.axle_loads, rtol=2e-3)
 
 
-@pytest.mark.parametrize("which", ["talgo", "bogie car"])
+def test_series_dampers_carry_no_static_load():
+    """In a static equilibrium a series damper has relaxed: its stroke takes the deflection
+    and it carries no force. In the Jakobs unit the two carbodies pitch statically (the shared
+    bogie sinks more), which deflects the yaw dampers along x (d_x = χ p_z), so the static
+    wheel loads depend on it: the kernel's equilibrium loads equal the linear static solution
+    with the series elements left out, and differ by more than 1 % from the solution with
+    each series stiffness counted as a static spring (which is what
+    raildyn.model.builders.static_wheel_loads did when this was written: docs/findings.md).
+    With the linear model's contact elements built at the relaxed loads, the kernel's
+    Jacobian is its state matrix."""
+    from raildyn.model.builders import body_elements, static_wheel_loads
+    from raildyn.model.kinds import build_elements
+    from raildyn.model.linear_model import finish_model
+    model = jakobs_pair()
+    red = model.reduction
+    system = TopologySystem(model, straight_track(), V, contact="joly")
+    x0 = static_equilibrium(system, 0.0)
+    q, _, s = system.unpack(x0)
+    assert np.max(np.abs(q[[model.coordinate_names.index(f"car {k} pitch") for k in (1, 2)]])
+                  ) > 1e-3                                      # the cars pitch: the test bites
+    assert np.max(np.abs(s)) > 1e-4                                 # strokes took the deflection
+    Q = system.diagnostics(0.0, x0)[1][:, :, 0].sum(axis=1)
+    others = [e for e in model.elements if e.kind != "contact"]
+    relaxed = [dataclasses.replace(e, series_stiffness=None, series_damping=None)
+               for e in others]
+    springs = [dataclasses.replace(e, stiffness=np.diag(e.series_stiffness),
+                                   series_stiffness=None, series_damping=None)
+               if e.series_stiffness is not None else e for e in others]
+    loads = static_wheel_loads(red, relaxed, 9.81)
+    np.testing.assert_allclose(Q, loads, rtol=1e-9)
+    as_springs = static_wheel_loads(red, springs, 9.81)
+    assert np.max(np.abs(as_springs - loads) / loads) > 0.01
+    con, geo = model.description.contact, model.geometry
+    ctx = BuildContext(red, con, geo, loads, (True,) * 6)
+    elements = body_elements(red) + build_elements(red.topology.connections, ctx)
+    A = state_matrix(finish_model(model.description, red.names, elements, loads, geo,
+                                  reduction=red), V)
+    a = system.arrays
+    order = np.concatenate([a["pos_q"], a["pos_v"], a["pos_s"][:system.n_internal]])
+    J = central_jacobian(system, 0.0, x0)[np.ix_(order, order)]
+    assert np.max(np.abs(J - A)) < 1e-6 * np.max(np.abs(A))
+
+
+@pytest.mark.parametrize("which", ["talgo", "bogie car", "jakobs"])
 def test_energy_is_conserved_without_damping_and_creep(which):
     """Damping off and the creep law "none" (no tangential forces): kinetic + elastic +
     gravitational energy stays constant (tabulated contact, gyroscopic and normal forces do no
     work) to the integrator tolerance over a 2 s free vibration."""
-    model = (assemble_talgo(talgo_train(damping=0.0)) if which == "talgo"
-             else bogie_car(damping=0.0, dampers=False))
+    model = {"talgo": lambda: assemble_talgo(talgo_train(damping=0.0)),
+             "bogie car": lambda: bogie_car(damping=0.0, dampers=False),
+             "jakobs": lambda: jakobs_pair(damping=0.0, dampers=False)}[which]()
     system = TopologySystem(model, straight_track(), V, creep_law="none")
     x0 = static_equilibrium(system, 0.0)
     q, v, s = system.unpack(x0)
@@ -339,7 +496,84 @@ def test_refusals_name_the_option():
         TopologySystem(model, straight_track(), V, irregularities=object())
     with pytest.raises(InputError, match="contact"):
         TopologySystem(model, straight_track(), V, contact="elastic")
+    kink = parse_track({"name": "kink", "gauge": 1.435, "contact_distance": 1.5,
+                        "friction": 0.3, "rails": {"profile": "UIC60", "inclination": "1/40"},
+                        "segments": [{"type": "straight", "length": 2000.0}],
+                        "perturbation": {"kind": "kink", "amplitude": 0.005, "position": 100.0,
+                                         "length": 10.0}})
+    with pytest.raises(InputError, match="kink"):
+        TopologySystem(model, kink, V)
+    raw = tomllib.loads((EXAMPLES / "talgo_like_5.toml").read_text())
+    ic = raw["intercar_types"]["standard"]
+    for key in ("yaw_stiffness", "yaw_damping"):
+        ic.pop(key)
+    ic["longitudinal_dampers"] = dict(series_stiffness=5e6, lateral_offset=1.2,
+                                      velocities=[0.0, 0.1, 0.3], forces=[0.0, 2e4, 2.5e4])
+    curved = parse(raw)
+    with pytest.raises(InputError, match="longitudinal_dampers"):
+        TopologySystem(assemble_talgo(curved), straight_track(), V)
+    # a description without the Talgo train's fields: the data are asked for by name
+    car = bogie_car()
+    bare = dataclasses.replace(car, description=SimpleNamespace(nonlinear=NonlinearData()))
+    with pytest.raises(InputError, match="linear_contact"):
+        TopologySystem(bare, straight_track(), V)
+    con = car.description.contact
+    with pytest.raises(InputError, match="gravity"):
+        TopologySystem(bare, straight_track(), V, linear_contact=con)
+    ok = TopologySystem(bare, straight_track(), V, linear_contact=con, gravity=9.81)
+    assert ok.data.gravity == 9.81 and ok.contact_bodies[0] == "wheelset 1"
     from raildyn.model.assembly import assemble
     with pytest.raises(InputError, match="reduction"):
         TopologySystem(dataclasses.replace(assemble(talgo_train()), reduction=None),
                        straight_track(), V)
+
+
+def test_direct_cvode_backend_gives_the_scikit_sundae_run():
+    """The direct CVODE backend (compiled callbacks on the kernel's structure,
+    raildyn.simulation.topology_direct) and scikit-sundae's Python path integrate the same
+    system to the same states within the tolerances (the bogie car entering the R1500
+    transition at 40 m/s, 2 s); the direct run reports CVODE's counters."""
+    track = load_track(EXAMPLES / "curve_R1500.toml")
+    system = TopologySystem(bogie_car(), track, 40.0, rear_position=170.0)
+    x0 = static_equilibrium(system, 0.0)
+    a = integrate(system, x0, 2.0, backend="direct")
+    b = integrate(system, x0, 2.0, backend="sksundae")
+    assert a["backend"] == "cvode-direct" and a["solver_stats"]["steps"] > 10
+    assert a["status"] == b["status"] == "completed"
+    u_a, u_b = a["rodal"][:, :, 4], b["rodal"][:, :, 4]
+    assert np.max(np.abs(u_a)) > 1e-3                      # it moved: into the transition
+    assert np.max(np.abs(u_a - u_b)) < 2e-5
+    np.testing.assert_allclose(a["wheel"][:, :, :, 0], b["wheel"][:, :, :, 0], rtol=1e-3)
+
+
+def test_stop_events_are_declared_by_the_system():
+    """The integrator checks the events the system declares, in order: the default contact
+    and body-divergence events, and one added by the caller (here: a carbody lateral
+    displacement threshold) stops the run with its own kind and message."""
+    from raildyn.simulation.topology_system import StopEvent
+    system = TopologySystem(assemble_talgo(talgo_train()), straight_track(), V)
+    assert [e.name for e in system.stop_events] == ["contact", "body_divergence"]
+    x0 = static_equilibrium(system, 0.0)
+    q, v, s = system.unpack(x0)
+    v = v.copy()
+    v[system.model.coordinate_names.index("y3")] = 0.05        # a lateral kick at E_3
+    car = system.reduction.index[("car 2", "y")]
+
+    def car_moved(sys_, x, wheel, body, ev, state, dt, t):
+        y = sys_.body_dofs(x)[car]
+        return ("car_lateral", f"car 2 moved {y * 1e3:.2f} mm") if abs(y) > 5e-4 else None
+    system.stop_events = system.stop_events + (StopEvent("car lateral", car_moved),)
+    run = integrate(system, system.pack(q, v, s), 1.0, backend="sksundae")
+    assert run["status"] == "car_lateral" and "car 2 moved" in run["message"]
+    assert 0.0 < run["t"][-1] < 1.0
+    # the contact event names the contact body (a wheelset), not a Talgo rodal number
+    system = TopologySystem(bogie_car(), straight_track(), V)
+    x0 = static_equilibrium(system, 0.0)
+    q, v, s = system.unpack(x0)
+    v = v.copy()
+    v[system.model.coordinate_names.index("wheelset 1 y")] = 0.05
+    run = integrate(system, system.pack(q, v, s), 1.0, backend="sksundae",
+                    events=dict(divergence_limit=1e-4))
+    assert run["status"] == "divergence", run["message"]
+    assert "wheelset 1: lateral displacement" in run["message"]
+    assert "rodal" not in run["message"]

@@ -25,10 +25,12 @@ Every connection's element has local coordinates ``d = L b`` (``L``: the rows it
 ``build`` returns, computed over the body degrees of freedom themselves) and its compiled law
 (:mod:`raildyn.model.kind_laws`) gives the local forces f; the body forces are ``F = −Lᵀ f``
 and the generalised forces ``Q = T′ᵀ F`` plus, for the contact bodies, ``tᵀ (Γw′ F_z + Γθ′ F_φ)``.
-A marker with ``roll = "track"`` does not see its body's roll (the thesis's §5.6.2
-simplification), but the element's moment still acts on the body: on a contact body it goes
-into the roll row of the normal forces (the Talgo kernel's convention), elsewhere into the
-track.
+A coupler's deflection is measured from its deflection at the vehicles' own static state
+(``l_d0``: the builders assemble couplers unstrained there, so they carry no weight, as the
+linear model's static loads assume). A marker with ``roll = "track"`` does not see its body's
+roll (the thesis's §5.6.2 simplification), but the element's moment still acts on the body:
+on a contact body it goes into the roll row of the normal forces (the Talgo kernel's
+convention), elsewhere into the track.
 
 Wheel–rail contact
 ------------------
@@ -69,9 +71,13 @@ in the Talgo kernel. Deviations from the Talgo kernel on curves (it measures the
 frames of their couplings): the car's frame loads are taken at its centre instead of as the
 mean over its two couplings (equal on arcs and on clothoids to first order in the cant).
 
-Not (yet) on this kernel: track irregularities and kinks, the Nishimura air spring, the
-carbody's gravitational roll option, the offsets of ``roll = "track"`` markers away from
-their body's station; :class:`raildyn.simulation.topology_system.TopologySystem` refuses them.
+Not (yet) on this kernel: track irregularities and kinks, the Nishimura air spring, inter-car
+damper curves that are not straight lines (:class:`raildyn.simulation.topology_system.
+TopologySystem` refuses them); the cant offsets of ``roll = "track"`` markers away from their
+body's station (none in the shipped builders: the Talgo rodal's marker sits at its station).
+A body's own stiffness (the carbody gravitational-roll option, −m g h) is a linear element
+on its roll (the Talgo kernel: m g h sin φ with the frame's specific force; equal to first
+order).
 """
 
 from __future__ import annotations
@@ -91,7 +97,8 @@ from ..model.kind_laws import element_law
 from ..track.alignment import angles_by_distance_into
 from .nonlinear import _ppoly_into, band_cholesky, band_solve
 
-__all__ = ["LAYOUT", "KernelData", "KernelStruct", "kernel_struct", "rhs", "jacobian", "DIAG_WHEEL", "DIAG_BODY"]
+__all__ = ["DIAG_BODY", "DIAG_WHEEL", "LAYOUT", "KernelData", "KernelStruct", "jacobian",
+           "kernel_struct", "record", "rhs"]
 
 DIAG_WHEEL = ("Q", "Y", "N", "contact_angle", "xi", "eta", "spin", "X", "T", "M", "a", "b")
 """Columns of the per-wheel diagnostics (n_contact, 2, 12): the Talgo kernel's."""
@@ -100,6 +107,9 @@ DIAG_BODY = ("w", "theta", "psi", "a_nc", "u_contact")
 
 # contact-table columns (raildyn.simulation.nonlinear, kernel_table)
 _W, _TH, _GL, _RL, _EL, _CXL, _CYL, _W1, _TH1 = 0, 1, 3, 5, 7, 13, 15, 17, 18
+# the table columns a contact body keeps for its wheels (γ, r, e, curvatures; left, right)
+_KEEP = (_GL, _GL + 1, _RL, _RL + 1, _EL, _EL + 1, _CXL, _CXL + 1, _CYL, _CYL + 1)
+_NKEEP = 10
 
 LAYOUT = (
     # sizes
@@ -157,6 +167,7 @@ LAYOUT = (
     ("l_val", "CSR values of L"),
     ("l_pair", "frame pair of each entry of L (−1: none)"),
     ("l_dof", "body dof (0 … 4) of each entry of L"),
+    ("l_d0", "reference deflection of each local row (couplers: their static deflection)"),
     ("x_ptr", "CSR row pointers of the reaction-only rows (roll = 'track' markers)"),
     ("x_idx", "CSR columns of the reaction-only rows"),
     ("x_val", "CSR values of the reaction-only rows"),
@@ -200,13 +211,27 @@ LAYOUT = (
     ("w_delta", "(n_pairs, 5) δ"), ("w_deltad", "δ̇"), ("w_deltadd", "δ̈"),
     ("w_ps", "track positions of the frame points"), ("w_ang", "(6, n_pts) frame angles"),
     ("w_d", "local deflections"), ("w_dd", "local rates"), ("w_f", "local forces"),
-    ("w_ct", "(n_ct, 8) contact geometry: u, u̇, Γw′, Γw″, Γθ′, Γθ″, w_ψ, m_var"),
+    ("w_ct", ("(n_ct, 18) contact geometry: u, u̇, Γw′, Γw″, Γθ′, Γθ″, w_ψ, m_var, then the "
+              "table's γ, r, e, curvatures x and y of the left and right wheels")),
     ("w_gval", "table values"), ("w_gder", "table derivatives"),
     ("w_wk", "per-wheel contact scratch (32)"),
     ("w_N", "(n_ct, 2) normal forces of the last call"),
     ("w_dT", "(n_ct, 2) dT/dN of the last call"),
     ("diag_w", "(n_ct, 2, 12) wheel diagnostics (DIAG_WHEEL)"),
     ("diag_r", "(n_ct, 5) contact-body diagnostics (DIAG_BODY)"),
+    ("jac_typ", "typical size of each state for the difference steps [m, rad, m/s, rad/s]"),
+    ("w_jf0", "Jacobian scratch: ẋ at the point"), ("w_jf1", "Jacobian scratch: perturbed ẋ"),
+    ("w_jxp", "Jacobian scratch: perturbed state"),
+    ("half_band", "half bandwidth of the Jacobian kept (states)"),
+    ("st_kind", "kind of each state: 0 position, 1 velocity, 2 internal"),
+    ("st_index", "coordinate or internal-state number of each state"),
+    ("col_ptr", "pointers of the states of each colour of the Jacobian (n_colours + 1)"),
+    ("col_idx", "states of each colour"),
+    ("pat_ptr", "pointers of each state's force rows (n_states + 1)"),
+    ("pat_idx", "force rows (Q 0 … nq − 1, then the internal-state rates) each state reaches"),
+    ("w_Q0", "Jacobian: Q at the point"), ("w_S0", "Jacobian: internal rates at the point"),
+    ("w_a0", "Jacobian: accelerations at the point"), ("w_vec", "Jacobian: ∂Q/∂x_c"),
+    ("w_dm", "Jacobian: ∂m_var/∂u of each contact body"),
 )
 
 KernelData = namedtuple("KernelData", [name for name, _ in LAYOUT])
@@ -275,28 +300,35 @@ def _frames(t, D, static):
     angles_by_distance_into(ps, D.trk_s_start, D.trk_kappa0, D.trk_dkappa, D.trk_cross0,
                             D.trk_dcross, D.trk_heading0, D.trk_contact_distance, ang)
     V2 = V * V
-    for k in range(D.pair_b.shape[0]):
-        b = D.pair_b[k]
-        m = D.pair_m[k]
-        mid = D.pair_mid[k]
-        H = D.pair_h[k]
+    pair_b = D.pair_b
+    pair_m = D.pair_m
+    pair_mid = D.pair_mid
+    pair_h = D.pair_h
+    w_delta = D.w_delta
+    w_deltad = D.w_deltad
+    w_deltadd = D.w_deltadd
+    for k in range(pair_b.shape[0]):
+        b = pair_b[k]
+        m = pair_m[k]
+        mid = pair_mid[k]
+        H = pair_h[k]
         ds = ps[b] - ps[m]
         daz = ang[2, b] - ang[2, m]
         dax = ang[3, b] - ang[3, m]
         Y = ds / 6.0 * (4.0 * (ang[2, mid] - ang[2, m]) + daz)
-        D.w_delta[k, 0] = Y - dax * H
-        D.w_delta[k, 2] = dax
-        D.w_delta[k, 4] = daz
+        w_delta[k, 0] = Y - dax * H
+        w_delta[k, 2] = dax
+        w_delta[k, 4] = daz
         Yd = V * (daz - ang[0, m] * ds)
         daxd = V * (ang[4, b] - ang[4, m])
-        D.w_deltad[k, 0] = Yd - daxd * H
-        D.w_deltad[k, 2] = daxd
-        D.w_deltad[k, 4] = V * (ang[0, b] - ang[0, m])
+        w_deltad[k, 0] = Yd - daxd * H
+        w_deltad[k, 2] = daxd
+        w_deltad[k, 4] = V * (ang[0, b] - ang[0, m])
         Ydd = V2 * (ang[0, b] - ang[0, m] - ang[1, m] * ds)
         daxdd = V2 * (ang[5, b] - ang[5, m])
-        D.w_deltadd[k, 0] = Ydd - daxdd * H
-        D.w_deltadd[k, 2] = daxdd
-        D.w_deltadd[k, 4] = V2 * (ang[1, b] - ang[1, m])
+        w_deltadd[k, 0] = Ydd - daxdd * H
+        w_deltadd[k, 2] = daxdd
+        w_deltadd[k, 4] = V2 * (ang[1, b] - ang[1, m])
 
 
 @numba.njit(cache=True, inline="always")
@@ -312,60 +344,104 @@ def _contact_geometry(D, c, u, ud, psi):
 
 @numba.njit(cache=True)
 def _forces(t, x, D, static, want_diag, xdot):
-    """Generalised forces Q (``D.w_Q``) and internal-state rates (``D.w_sdot``) at (t, x);
+    """Generalised forces Q (``D.w_Q``) and internal-state rates (``w_sdot``) at (t, x);
     returns the number of wheels with a negative normal force. ``want_diag`` 1 fills the
     diagnostics, −1 also uses the accelerations in ``xdot`` for the normal forces."""
     V = D.speed
     g = D.gravity
     nq = D.nq
     nb = D.nb
+    t_ptr = D.t_ptr
+    t_idx = D.t_idx
+    t_val = D.t_val
+    g_ptr = D.g_ptr
+    g_idx = D.g_idx
+    g_val = D.g_val
+    or_ptr = D.or_ptr
+    or_pair = D.or_pair
+    or_dof = D.or_dof
+    or_coef = D.or_coef
+    w_delta = D.w_delta
+    w_deltad = D.w_deltad
+    w_deltadd = D.w_deltadd
+    w_off = D.w_off
+    w_offd = D.w_offd
+    w_offdd = D.w_offdd
+    w_boffdd = D.w_boffdd
+    w_Fr = D.w_Fr
+    body_dof = D.body_dof
+    body_mass = D.body_mass
+    body_inertia = D.body_inertia
+    body_gyro = D.body_gyro
+    body_pt = D.body_pt
+    ct_body = D.ct_body
+    el_row = D.el_row
+    el_law = D.el_law
+    el_par = D.el_par
+    el_state = D.el_state
+    l_ptr = D.l_ptr
+    l_idx = D.l_idx
+    l_val = D.l_val
+    l_pair = D.l_pair
+    l_dof = D.l_dof
+    l_d0 = D.l_d0
+    x_ptr = D.x_ptr
+    x_idx = D.x_idx
+    x_val = D.x_val
+    par = D.par
+    w_s = D.w_s
+    w_sdot = D.w_sdot
+    w_ct = D.w_ct
+    pos_q = D.pos_q
+    pos_v = D.pos_v
+    pos_s = D.pos_s
     q = D.w_q
     v = D.w_v
     for i in range(nq):
-        q[i] = x[D.pos_q[i]]
-        v[i] = 0.0 if static else x[D.pos_v[i]]
+        q[i] = x[pos_q[i]]
+        v[i] = 0.0 if static else x[pos_v[i]]
         D.w_Q[i] = 0.0
     for i in range(D.ns):
-        D.w_s[i] = x[D.pos_s[i]]
-        D.w_sdot[i] = 0.0
+        w_s[i] = x[pos_s[i]]
+        w_sdot[i] = 0.0
     _frames(t, D, static)
     ang = D.w_ang
     # offset rows and the body degrees of freedom
-    for r in range(D.or_ptr.shape[0] - 1):
+    for r in range(or_ptr.shape[0] - 1):
         o = 0.0
         od = 0.0
         odd = 0.0
-        for k in range(D.or_ptr[r], D.or_ptr[r + 1]):
-            pr = D.or_pair[k]
-            dof = D.or_dof[k]
-            cf = D.or_coef[k]
-            o += cf * D.w_delta[pr, dof]
-            od += cf * D.w_deltad[pr, dof]
-            odd += cf * D.w_deltadd[pr, dof]
-        D.w_off[r] = o
-        D.w_offd[r] = od
-        D.w_offdd[r] = odd
+        for k in range(or_ptr[r], or_ptr[r + 1]):
+            pr = or_pair[k]
+            dof = or_dof[k]
+            cf = or_coef[k]
+            o += cf * w_delta[pr, dof]
+            od += cf * w_deltad[pr, dof]
+            odd += cf * w_deltadd[pr, dof]
+        w_off[r] = o
+        w_offd[r] = od
+        w_offdd[r] = odd
     b = D.w_b
     bd = D.w_bd
     for i in range(nb):
         s = 0.0
         sd = 0.0
-        for k in range(D.t_ptr[i], D.t_ptr[i + 1]):
-            s += D.t_val[k] * q[D.t_idx[k]]
-            sd += D.t_val[k] * v[D.t_idx[k]]
+        for k in range(t_ptr[i], t_ptr[i + 1]):
+            s += t_val[k] * q[t_idx[k]]
+            sd += t_val[k] * v[t_idx[k]]
         sdd = 0.0
-        for k in range(D.g_ptr[i], D.g_ptr[i + 1]):
-            s += D.g_val[k] * D.w_off[D.g_idx[k]]
-            sd += D.g_val[k] * D.w_offd[D.g_idx[k]]
-            sdd += D.g_val[k] * D.w_offdd[D.g_idx[k]]
+        for k in range(g_ptr[i], g_ptr[i + 1]):
+            s += g_val[k] * w_off[g_idx[k]]
+            sd += g_val[k] * w_offd[g_idx[k]]
+            sdd += g_val[k] * w_offdd[g_idx[k]]
         b[i] = s
         bd[i] = sd
-        D.w_boffdd[i] = sdd
+        w_boffdd[i] = sdd
         D.w_F[i] = 0.0
-        D.w_Fr[i] = 0.0
+        w_Fr[i] = 0.0
     # contact bodies: z, roll from the rigid contact functions
     for c in range(D.n_ct):
-        dof = D.body_dof[D.ct_body[c]]
+        dof = body_dof[ct_body[c]]
         u = b[dof[0]]
         ud = bd[dof[0]]
         psi = b[dof[4]]
@@ -374,9 +450,9 @@ def _forces(t, x, D, static, want_diag, xdot):
         b[dof[2]] = th
         bd[dof[1]] = w1 * ud
         bd[dof[2]] = th1 * ud
-        D.w_boffdd[dof[1]] = 0.0
-        D.w_boffdd[dof[2]] = 0.0
-        ct = D.w_ct[c]
+        w_boffdd[dof[1]] = 0.0
+        w_boffdd[dof[2]] = 0.0
+        ct = w_ct[c]
         ct[0] = u
         ct[1] = ud
         ct[2] = w1
@@ -384,31 +460,34 @@ def _forces(t, x, D, static, want_diag, xdot):
         ct[4] = th1
         ct[5] = th2
         ct[6] = wpsi
-        bi = D.ct_body[c]
-        ct[7] = D.body_mass[bi] * w1 * w1 + D.body_inertia[bi, 0] * th1 * th1
+        bi = ct_body[c]
+        ct[7] = body_mass[bi] * w1 * w1 + body_inertia[bi, 0] * th1 * th1
+        if D.mode == 0:
+            for k in range(_NKEEP):
+                ct[8 + k] = D.w_gval[_KEEP[k]]
     F = D.w_F
     # bodies: frame loads, inertia of the offsets' accelerations, spinning wheels
-    for bi in range(D.body_pt.shape[0]):
-        p = D.body_pt[bi]
-        dof = D.body_dof[bi]
-        m = D.body_mass[bi]
-        Ix = D.body_inertia[bi, 0]
-        Iy = D.body_inertia[bi, 1]
-        Iz = D.body_inertia[bi, 2]
+    for bi in range(body_pt.shape[0]):
+        p = body_pt[bi]
+        dof = body_dof[bi]
+        m = body_mass[bi]
+        Ix = body_inertia[bi, 0]
+        Iy = body_inertia[bi, 1]
+        Iz = body_inertia[bi, 2]
         ax = ang[3, p]
         sy = -(V * V * ang[0, p] * math.cos(ax) + g * math.sin(ax))
         sz = V * V * ang[0, p] * math.sin(ax) - g * math.cos(ax)
         if dof[0] >= 0:
-            F[dof[0]] += m * (sy - D.w_boffdd[dof[0]])
+            F[dof[0]] += m * (sy - w_boffdd[dof[0]])
         if dof[1] >= 0:
-            F[dof[1]] += m * (sz - D.w_boffdd[dof[1]])
+            F[dof[1]] += m * (sz - w_boffdd[dof[1]])
         if dof[2] >= 0:
-            F[dof[2]] -= Ix * (V * V * ang[5, p] + D.w_boffdd[dof[2]])
+            F[dof[2]] -= Ix * (V * V * ang[5, p] + w_boffdd[dof[2]])
         if dof[3] >= 0:
-            F[dof[3]] -= Iy * D.w_boffdd[dof[3]]
+            F[dof[3]] -= Iy * w_boffdd[dof[3]]
         if dof[4] >= 0:
-            F[dof[4]] -= Iz * (V * V * ang[1, p] + D.w_boffdd[dof[4]])
-        gy = D.body_gyro[bi]
+            F[dof[4]] -= Iz * (V * V * ang[1, p] + w_boffdd[dof[4]])
+        gy = body_gyro[bi]
         if gy > 0.0 and dof[2] >= 0 and dof[4] >= 0:
             # angular momentum Iy V/r0 of the wheels: roll Iy Ω (ψ̇ + α̇z), yaw −Iy Ω (φ̇ + α̇x)
             F[dof[2]] += gy * V * (bd[dof[4]] + V * ang[0, p])
@@ -418,38 +497,38 @@ def _forces(t, x, D, static, want_diag, xdot):
     dd = D.w_dd
     f = D.w_f
     for e in range(D.n_el):
-        r0 = D.el_row[e]
-        m = D.el_row[e + 1] - r0
+        r0 = el_row[e]
+        m = el_row[e + 1] - r0
         for li in range(m):
             row = r0 + li
             s = 0.0
             sd = 0.0
-            for k in range(D.l_ptr[row], D.l_ptr[row + 1]):
-                col = D.l_idx[k]
-                val = D.l_val[k]
+            for k in range(l_ptr[row], l_ptr[row + 1]):
+                col = l_idx[k]
+                val = l_val[k]
                 s += val * b[col]
                 sd += val * bd[col]
-                pr = D.l_pair[k]
+                pr = l_pair[k]
                 if pr >= 0:
-                    s += val * D.w_delta[pr, D.l_dof[k]]
-                    sd += val * D.w_deltad[pr, D.l_dof[k]]
-            d[li] = s
+                    s += val * w_delta[pr, l_dof[k]]
+                    sd += val * w_deltad[pr, l_dof[k]]
+            d[li] = s - l_d0[row]
             dd[li] = sd
-        element_law(D.el_law[e], d, dd, m, D.par, D.el_par[e], D.w_s, D.el_state[e], f,
-                    D.w_sdot)
+        element_law(el_law[e], d, dd, m, par, el_par[e], w_s, el_state[e], f,
+                    w_sdot)
         for li in range(m):
             row = r0 + li
             fl = f[li]
-            for k in range(D.l_ptr[row], D.l_ptr[row + 1]):
-                F[D.l_idx[k]] -= D.l_val[k] * fl
-            for k in range(D.x_ptr[row], D.x_ptr[row + 1]):
-                D.w_Fr[D.x_idx[k]] -= D.x_val[k] * fl
+            for k in range(l_ptr[row], l_ptr[row + 1]):
+                F[l_idx[k]] -= l_val[k] * fl
+            for k in range(x_ptr[row], x_ptr[row + 1]):
+                w_Fr[x_idx[k]] -= x_val[k] * fl
     # generalised forces of the body forces (contact rows excepted: their T′ rows are empty)
     Q = D.w_Q
     for i in range(nb):
         fi = F[i]
-        for k in range(D.t_ptr[i], D.t_ptr[i + 1]):
-            Q[D.t_idx[k]] += D.t_val[k] * fi
+        for k in range(t_ptr[i], t_ptr[i + 1]):
+            Q[t_idx[k]] += t_val[k] * fi
     nlift = 0
     for c in range(D.n_ct):
         nlift += _contact_forces(t, D, c, want_diag, xdot, static)
@@ -490,7 +569,6 @@ def _contact_forces(t, D, c, want_diag, xdot, static):
     psi = b[iw]
     p = D.body_pt[bi]
     ang = D.w_ang
-    axd = V * ang[4, p]
     azd = V * ang[0, p]
     psid = bd[iw]
     solid = D.ct_solid[c]
@@ -505,23 +583,21 @@ def _contact_forces(t, D, c, want_diag, xdot, static):
     Rw = mr * (w2 * ud * ud + w1 * uddc) - (F[iz] + Fr[iz])
     Rt = Ixr * (th2 * ud * ud + th1 * uddc) - (F[ir] + Fr[ir])
     wk = D.w_wk
-    gv = D.w_gval
-    if D.mode == 0:     # the table row of this body (the geometry pass ran over all of them)
-        _ppoly_into(gv, D.w_gder, D.tab_x0, D.tab_dx, D.tab_c, u)
     for wi in range(2):
         side = 1.0 if wi == 0 else -1.0
         o = 12 * wi
         if D.mode == 0:
-            gam = gv[_GL + wi]
-            rr = gv[_RL + wi]
-            ee = gv[_EL + wi]
+            # this body's table row, kept by the geometry pass (w_ct[c, 8:]: _KEEP columns)
+            gam = ct[8 + wi]
+            rr = ct[10 + wi]
+            ee = ct[12 + wi]
             omega = V / D.spin_radius if solid == 1 else V / rr
             xi, eta, sp = contact_creepages_nb(V, ud, psi, psid + azd, thd, gam, rr, ee, side,
                                                omega, wd, th)
             if solid == 0:
                 xi = 0.0
-            ha1, hb1, p01, dl1 = hertz_contact_nb(1.0, 0.5 * gv[_CXL + wi],
-                                                  0.5 * gv[_CYL + wi], D.estar)
+            ha1, hb1, _, _ = hertz_contact_nb(1.0, 0.5 * ct[14 + wi],
+                                                  0.5 * ct[16 + wi], D.estar)
             wk[o + 9] = ha1
             wk[o + 10] = hb1
             if D.creep_law != 0:
@@ -675,21 +751,31 @@ def _accelerations(D):
     nq = D.nq
     bw = D.bw
     B = D.w_B
+    mband0 = D.mband0
+    w_ct = D.w_ct
+    body_dof = D.body_dof
+    ct_body = D.ct_body
+    t_ptr = D.t_ptr
+    t_idx = D.t_idx
+    t_val = D.t_val
+    iperm = D.iperm
+    perm = D.perm
+    w_Q = D.w_Q
     for i in range(nq):
         for k in range(bw + 1):
-            B[i, k] = D.mband0[i, k]
+            B[i, k] = mband0[i, k]
     for c in range(D.n_ct):
-        iy = D.body_dof[D.ct_body[c], 0]
-        mv = D.w_ct[c, 7]
-        for k1 in range(D.t_ptr[iy], D.t_ptr[iy + 1]):
-            a = D.iperm[D.t_idx[k1]]
-            for k2 in range(D.t_ptr[iy], D.t_ptr[iy + 1]):
-                bb = D.iperm[D.t_idx[k2]]
+        iy = body_dof[ct_body[c], 0]
+        mv = w_ct[c, 7]
+        for k1 in range(t_ptr[iy], t_ptr[iy + 1]):
+            a = iperm[t_idx[k1]]
+            for k2 in range(t_ptr[iy], t_ptr[iy + 1]):
+                bb = iperm[t_idx[k2]]
                 if bb <= a:
-                    B[a, a - bb] += mv * D.t_val[k1] * D.t_val[k2]
+                    B[a, a - bb] += mv * t_val[k1] * t_val[k2]
     rhs = D.w_acc
     for i in range(nq):
-        rhs[i] = D.w_Q[D.perm[i]]
+        rhs[i] = w_Q[perm[i]]
     ok = band_cholesky(B, bw)
     band_solve(B, bw, rhs)
     return ok
@@ -718,19 +804,143 @@ def rhs(t, x, D, xdot, want_diag, static):
     return nlift
 
 
+@numba.njit(cache=True, inline="always")
+def _jset(J, r, c, value, band_offset):
+    """Entry (r, c) of a full Jacobian (``band_offset`` < 0) or of SUNDIALS' band storage
+    seen as an (n, ldim) array (entry at ``J[c, band_offset + r − c]``)."""
+    if band_offset < 0:
+        J[r, c] = value
+    else:
+        J[c, band_offset + r - c] = value
+
+
 @numba.njit(cache=True)
-def jacobian(t, x, D, J, f0, f1, xp, typ):
-    """∂ẋ/∂x at (t, x) into the full matrix ``J`` by forward differences (steps
-    1.5e-8 · max(|x_c|, typ_c)), one compiled call; ``f0``, ``f1``, ``xp`` scratch."""
+def jacobian(t, x, D, J, band_offset):
+    """∂ẋ/∂x at (t, x), the entries within ``D.half_band`` of the diagonal, into ``J`` (full
+    matrix for ``band_offset`` < 0, else SUNDIALS' band storage with stored upper bandwidth
+    ``band_offset``; the rest is left untouched).
+
+    Coloured forward differences (steps 1.5e-8 · max(|x_c|, typ_c)): the generalised forces
+    and internal-state rates reach only the force rows ``pat_idx`` of each state (its
+    elements' and bodies' coordinates), so the states of one colour (``col_idx``, no force
+    row in common) are perturbed together in one force evaluation. The acceleration rows are
+    M⁻¹ (∂Q/∂x_c − ∂M/∂x_c a) with the banded Cholesky factor of M at x (∂M/∂u: the contact
+    bodies' m_var), the position rows the identity on the velocities."""
     n = x.shape[0]
-    rhs(t, x, D, f0, 0, False)
+    nq = D.nq
+    ns = D.ns
+    hb = D.half_band
+    pat_ptr = D.pat_ptr
+    pat_idx = D.pat_idx
+    col_ptr = D.col_ptr
+    col_idx = D.col_idx
+    pos_v = D.pos_v
+    pos_s = D.pos_s
+    perm = D.perm
+    w_Q = D.w_Q
+    w_Q0 = D.w_Q0
+    w_sdot = D.w_sdot
+    w_S0 = D.w_S0
+    jac_typ = D.jac_typ
+    st_kind = D.st_kind
+    st_index = D.st_index
+    t_ptr = D.t_ptr
+    t_idx = D.t_idx
+    t_val = D.t_val
+    w_a0 = D.w_a0
+    w_dm = D.w_dm
+    body_dof = D.body_dof
+    ct_body = D.ct_body
+    _forces(t, x, D, False, 0, D.w_jf0)
+    for i in range(nq):
+        w_Q0[i] = w_Q[i]
+    for i in range(ns):
+        w_S0[i] = w_sdot[i]
+    for c in range(D.n_ct):
+        ct = D.w_ct[c]
+        bi = ct_body[c]
+        w_dm[c] = 2.0 * (D.body_mass[bi] * ct[2] * ct[3] + D.body_inertia[bi, 0] * ct[4] * ct[5])
+    _accelerations(D)                  # the factor stays in w_B (_forces leaves it alone)
+    for i in range(nq):
+        w_a0[perm[i]] = D.w_acc[i]
+    for c in range(n):
+        r0 = c - hb if c - hb > 0 else 0
+        r1 = c + hb + 1 if c + hb + 1 < n else n
+        for r in range(r0, r1):
+            _jset(J, r, c, 0.0, band_offset)
+    for i in range(nq):
+        _jset(J, D.pos_q[i], pos_v[i], 1.0, band_offset)
+    xp = D.w_jxp
     for i in range(n):
         xp[i] = x[i]
-    for c in range(n):
-        h = 1.5e-8 * max(abs(x[c]), typ[c])
-        xp[c] = x[c] + h
-        rhs(t, xp, D, f1, 0, False)
-        inv = 1.0 / (xp[c] - x[c])
-        for r in range(n):
-            J[r, c] = (f1[r] - f0[r]) * inv
-        xp[c] = x[c]
+    vec = D.w_vec
+    rhs_ = D.w_acc
+    for g in range(col_ptr.shape[0] - 1):
+        for k in range(col_ptr[g], col_ptr[g + 1]):
+            c = col_idx[k]
+            xp[c] = x[c] + 1.5e-8 * max(abs(x[c]), jac_typ[c])
+        _forces(t, xp, D, False, 0, D.w_jf1)
+        for k in range(col_ptr[g], col_ptr[g + 1]):
+            c = col_idx[k]
+            inv = 1.0 / (xp[c] - x[c])
+            for i in range(nq):
+                vec[i] = 0.0
+            some = False
+            for kk in range(pat_ptr[c], pat_ptr[c + 1]):
+                r = pat_idx[kk]
+                if r < nq:
+                    vec[r] = (w_Q[r] - w_Q0[r]) * inv
+                    some = True
+            if st_kind[c] == 0:
+                qi = st_index[c]
+                for ci in range(D.n_ct):
+                    iy = body_dof[ct_body[ci], 0]
+                    tq = 0.0
+                    ta = 0.0
+                    for kk in range(t_ptr[iy], t_ptr[iy + 1]):
+                        if t_idx[kk] == qi:
+                            tq = t_val[kk]
+                        ta += t_val[kk] * w_a0[t_idx[kk]]
+                    if tq != 0.0:
+                        cf = w_dm[ci] * tq * ta
+                        for kk in range(t_ptr[iy], t_ptr[iy + 1]):
+                            vec[t_idx[kk]] -= cf * t_val[kk]
+                        some = True
+            if some:
+                for i in range(nq):
+                    rhs_[i] = vec[perm[i]]
+                band_solve(D.w_B, D.bw, rhs_)
+                for i in range(nq):
+                    row = pos_v[perm[i]]
+                    if -hb <= row - c <= hb:
+                        _jset(J, row, c, rhs_[i], band_offset)
+            for kk in range(pat_ptr[c], pat_ptr[c + 1]):
+                r = pat_idx[kk]
+                if r >= nq:
+                    row = pos_s[r - nq]
+                    if -hb <= row - c <= hb:
+                        _jset(J, row, c, (w_sdot[r - nq] - w_S0[r - nq]) * inv,
+                              band_offset)
+        for k in range(col_ptr[g], col_ptr[g + 1]):
+            c = col_idx[k]
+            xp[c] = x[c]
+
+
+@numba.njit(cache=True)
+def record(t, x, D, xdot, k, X, XD, W, R):
+    """One output point in one compiled call: the accelerations (a :func:`rhs` pass with the
+    diagnostics), then the contact quantities with those accelerations in the normal forces,
+    stored in row ``k`` of X (state), XD (ẋ), W (wheels) and R (contact bodies). Returns the
+    number of wheels with a negative normal force."""
+    rhs(t, x, D, xdot, 1, False)
+    nlift = rhs(t, x, D, xdot, -1, False)
+    for i in range(x.shape[0]):
+        X[k, i] = x[i]
+        XD[k, i] = xdot[i]
+    for j in range(D.n_ct):
+        for w in range(2):
+            for c in range(D.diag_w.shape[2]):
+                W[k, j, w, c] = D.diag_w[j, w, c]
+        for c in range(D.diag_r.shape[1]):
+            R[k, j, c] = D.diag_r[j, c]
+    return nlift

@@ -25,30 +25,30 @@ import scipy.sparse.csgraph
 from ..errors import InputError, ModelError
 from ..model.kind_laws import LAW_IDS, LAW_STATES, law_parameters
 from ..model.kinds import KINDS, BuildContext
-from ..model.topology import BODY_DOFS, TRACK, Reduction
+from ..model.topology import BODY_DOFS, FRAME, TRACK, Reduction
 from ..track.alignment import build_alignment
 from . import topology_kernel as tk
+from .events import StopEvent, contact_checks
 
-__all__ = ["TopologySystem", "StopEvent"]
+__all__ = ["StopEvent", "TopologySystem"]
 
 _DOF = {d: i for i, d in enumerate(BODY_DOFS)}
 
 
-@dataclass(frozen=True)
-class StopEvent:
-    """A stop condition a system declares: ``check(system, x, wheel, body, events, state, dt,
-    t)`` returns ``(kind, message)`` or None after every output point."""
-
-    name: str
-    check: object
-    doc: str = ""
-
-
 def _contact_stop(system, x, dw, dr, ev, state, dt, t):
-    # the contact checks of the Talgo runs (table range, divergence, Nadal, lift-off, ΔQ/Q,
-    # Prud'homme) read the same diagnostics columns
-    from .integrate import _check_events
-    return _check_events(system, x, dw, dr, ev, state, dt, t)
+    """The contact checks of the Talgo runs (table range, divergence, Nadal, lift-off, ΔQ/Q,
+    Prud'homme) on the same diagnostics columns, the messages naming the contact body."""
+    import re
+
+    stop = contact_checks(system, x, dw, dr, ev, state, dt, t)
+    if stop is None:
+        return None
+    names = system.contact_bodies
+    kind, message = stop
+    message = re.sub(r"\brodal (\d+)\b",
+                     lambda m: names[int(m.group(1)) - 1] if int(m.group(1)) <= len(names)
+                     else m.group(0), message)
+    return kind, message
 
 
 def _body_stop(system, x, dw, dr, ev, state, dt, t):
@@ -62,6 +62,274 @@ def _body_stop(system, x, dw, dr, ev, state, dt, t):
         return "divergence", (f"{name}: lateral displacement {b[k] * 1e3:.1f} mm above "
                               f"{10 * ev.divergence_limit * 1e3:.0f} mm (10 × the divergence "
                               f"limit) at t = {t:.3f} s")
+    return None
+
+
+@dataclass(frozen=True)
+class _TableSource:
+    """What :func:`raildyn.simulation.system.contact_table_for` reads of a train."""
+
+    nonlinear: object
+    contact: object
+
+
+def _contact_structure(red):
+    """The contact bodies (body order), the rows of b their contact constraints eliminate,
+    the constraint matrix A of :func:`~raildyn.model.topology.eliminate` and T′ (T without
+    those rows); errors name a contact constraint the kernel cannot take."""
+    contact_rows = {}
+    for c in red.topology.constraints:
+        if c.kind != "contact":
+            continue
+        bodies = {b for (b, _), _ in c.terms}
+        elim = [(b, d) for (b, d), _ in c.terms if d in ("z", "roll")]
+        if len(bodies) != 1 or len(elim) != 1:
+            raise ModelError(f"contact constraint {c.name!r}: expected one body's z or "
+                             "roll (and its lateral displacement)")
+        contact_rows[elim[0]] = c.name
+    ct_names = sorted({b for b, _ in contact_rows},
+                      key=lambda n: [b.name for b in red.topology.bodies].index(n))
+    for name in ct_names:
+        for dd in ("y", "z", "roll", "yaw"):
+            if (name, dd) not in red.index:
+                raise ModelError(f"contact body {name!r} needs the degree of freedom {dd}")
+        for dd in ("z", "roll"):
+            if (name, dd) not in contact_rows:
+                raise ModelError(f"contact body {name!r}: its {dd} is not given by a "
+                                 "contact constraint")
+    elim_rows = np.array(sorted(red.index[k] for k in contact_rows), dtype=np.int64)
+    A = TopologySystem._constraint_matrix(red.topology, red.index)
+    # the eliminated rows must appear in their own contact constraint only
+    contact_ci = [i for i, c in enumerate(red.topology.constraints) if c.kind == "contact"]
+    others = np.setdiff1d(np.arange(A.shape[0]), contact_ci)
+    if elim_rows.size and np.any(A[np.ix_(others, elim_rows)] != 0.0):
+        raise ModelError("a contact body's z or roll appears in another constraint or "
+                         "coordinate; the topology kernel eliminates them by the contact "
+                         "geometry")
+    Tp = np.array(red.T, dtype=float)
+    Tp[elim_rows] = 0.0
+    return ct_names, elim_rows, A, Tp
+
+
+class _Frames:
+    """The frame points (positions along the train where the track frames are evaluated) and
+    the frame pairs (a body's station and another station: module docstring of
+    :mod:`.topology_kernel`), numbered as they are first asked for."""
+
+    def __init__(self, bodies):
+        self.bodies = bodies
+        self.points: dict[float, int] = {}
+        self.pairs: dict[tuple, int] = {}
+
+    def point(self, xpos) -> int:
+        key = round(float(xpos), 9)
+        if key not in self.points:
+            self.points[key] = len(self.points)
+        return self.points[key]
+
+    def pair(self, body_name, xm) -> int:
+        """Pair of ``body_name``'s station and the station ``xm`` (−1: the same station)."""
+        if abs(xm - self.bodies[body_name].x) < 1e-9:
+            return -1
+        key = (body_name, round(float(xm), 9))
+        if key not in self.pairs:
+            self.pairs[key] = len(self.pairs)
+        return self.pairs[key]
+
+    def arrays(self):
+        """(pair_b, pair_m, pair_mid, pair_h, pt_x) for the kernel (adds the mid points)."""
+        pair_b, pair_m, pair_mid, pair_h = [], [], [], []
+        for (bname, xm), _ in sorted(self.pairs.items(), key=lambda kv: kv[1]):
+            bod = self.bodies[bname]
+            pair_b.append(self.point(bod.x))
+            pair_m.append(self.point(xm))
+            pair_mid.append(self.point(0.5 * (bod.x + xm)))
+            pair_h.append(bod.height)
+        pt_x = np.zeros(len(self.points))
+        for key, i in self.points.items():
+            pt_x[i] = key
+        return (np.array(pair_b, dtype=np.int64), np.array(pair_m, dtype=np.int64),
+                np.array(pair_mid, dtype=np.int64), np.array(pair_h, dtype=float), pt_x)
+
+
+def _offsets(topo, bodies, frames, A, elim_rows, nb):
+    """The terms of the constraint and coordinate rows over several bodies (written in the
+    frame of their first body: each other body's δ) and −A⁻¹ on those rows (b_off = G o)."""
+    terms_rows = [c.terms for c in topo.constraints] + [c.terms for c in topo.coordinates]
+    off_rows, off_terms = [], []
+    for r, terms in enumerate(terms_rows):
+        ref = bodies[terms[0][0][0]].x
+        tl = [(frames.pair(b, ref), _DOF[d], coef) for (b, d), coef in terms]
+        tl = [t for t in tl if t[0] >= 0 and t[1] in (0, 2, 4)]
+        if tl:
+            off_rows.append(r)
+            off_terms.append(tl)
+    G = np.zeros((nb, len(off_terms)))
+    if off_rows:
+        E = np.zeros((A.shape[0], len(off_terms)))
+        E[off_rows, np.arange(len(off_terms))] = 1.0
+        G = -np.linalg.solve(A, E)
+        G[np.abs(G) < 1e-14 * max(1.0, np.abs(G).max())] = 0.0
+        G[elim_rows] = 0.0
+    return off_terms, G
+
+
+def _element_table(model, red, con, bodies, frames):
+    """The kernel's element table: each connection's elements (their rows L over the body
+    degrees of freedom from the kind's ``build`` on an identity reduction, the reaction-only
+    rows X of ``roll = "track"`` markers, the law and its parameters), then a body's own
+    stiffness as a linear element (module docstring of :mod:`.topology_kernel`)."""
+    nb = len(red.index)
+    rows_of = {i: key for key, i in red.index.items()}
+    n_r = red.topology.n_inputs
+    eye = Reduction(red.topology, red.index, np.eye(nb), np.zeros((nb, n_r)), red.names,
+                    red.units, red.semi_gauge)
+    topo_full = dataclasses.replace(red.topology, bodies=tuple(
+        dataclasses.replace(b, markers=tuple(dataclasses.replace(m, roll="body")
+                                             for m in b.markers)) for b in red.topology.bodies))
+    eye_full = Reduction(topo_full, red.index, np.eye(nb), np.zeros((nb, n_r)), red.names,
+                         red.units, red.semi_gauge)
+    ctx = BuildContext(eye, con, model.geometry, None, ())
+    ctx_full = BuildContext(eye_full, con, model.geometry, None, ())
+    el_law, el_row, el_par, el_state, par = [], [0], [], [], []
+    L_rows, X_rows, row_kind = [], [], []
+    elements = []
+    ns = 0
+    for conn in red.topology.connections:
+        kind = KINDS[conn.kind]
+        if kind.law == "wheel_rail_contact":
+            continue
+        if kind.law not in LAW_IDS:
+            raise InputError(f"{conn.path or conn.name}.kind", f"{conn.kind!r} has no "
+                             "compiled law on the topology kernel")
+        els = kind.build(conn, ctx)
+        els_full = KINDS[conn.kind].build(dataclasses.replace(conn), ctx_full)
+        for e, ef in zip(els, els_full):
+            el_law.append(LAW_IDS[kind.law])
+            el_par.append(len(par))
+            par.extend(law_parameters(e, conn.params, kind.law))
+            el_state.append(ns)
+            ns += LAW_STATES[kind.law]
+            for i in range(len(e.local)):
+                row = []
+                for col in np.flatnonzero(e.J[i]):
+                    bname, dname = rows_of[col]
+                    xm = _marker_x(conn, bname, bodies)
+                    row.append((int(col), float(e.J[i, col]),
+                                frames.pair(bname, xm) if xm is not None else -1, _DOF[dname]))
+                L_rows.append(row)
+                row_kind.append(conn.kind)
+                extra = ef.J[i] - e.J[i]
+                X_rows.append([(int(c), float(extra[c])) for c in np.flatnonzero(extra)])
+            el_row.append(len(L_rows))
+            elements.append((conn, e))
+    # stiffness of a body on its own degrees of freedom (the model's body elements, e.g.
+    # the carbody's gravitational roll stiffness −m g h of [model] carbody_gravity_roll):
+    # a linear element on those degrees of freedom (linear in φ, where the Talgo kernel
+    # applies m g h sin φ with the frame's specific force: equal to first order)
+    for e in model.elements:
+        if e.kind != "body" or e.stiffness is None or not np.any(e.stiffness):
+            continue
+        K = np.asarray(e.stiffness, float)
+        if np.any(K - np.diag(np.diag(K))):
+            raise ModelError(f"body {e.name!r}: only a diagonal stiffness of a body on its "
+                             "own degrees of freedom is on the topology kernel")
+        bod = bodies[e.name]
+        dofs = [d for d in BODY_DOFS if d in bod.dofs and np.any(red.T[red.index[(e.name, d)]])]
+        keep = [i for i in range(len(dofs)) if K[i, i] != 0.0]
+        el_law.append(LAW_IDS["linear"])
+        el_par.append(len(par))
+        for i in keep:
+            par.extend([K[i, i], 0.0])
+            L_rows.append([(red.index[(e.name, dofs[i])], 1.0, -1, _DOF[dofs[i]])])
+            row_kind.append("body")
+            X_rows.append([])
+        el_state.append(ns)
+        el_row.append(len(L_rows))
+    return dict(el_law=el_law, el_row=el_row, el_par=el_par, el_state=el_state, par=par,
+                L_rows=L_rows, X_rows=X_rows, ns=ns, elements=elements, row_kind=row_kind)
+
+
+def _uncoupled_static_state(model, red, gravity):
+    """q of the vehicles standing on their own suspension: the vertical-plane static solution
+    with the couplers and the series elements left out (a series damper carries no static
+    force), the state at which the builders assemble the couplers unstrained
+    (:func:`raildyn.model.builders.model_from_topology`)."""
+    nq = red.T.shape[1]
+    K = np.zeros((nq, nq))
+    for e in model.elements:
+        if e.mass is None and e.stiffness is not None and e.kind not in ("contact", "coupler"):
+            K += e.J.T @ e.stiffness @ e.J
+    F_b = np.zeros(red.T.shape[0])
+    for b in red.topology.bodies:
+        i = red.index.get((b.name, "z"))
+        if i is not None:
+            F_b[i] = -b.mass * gravity
+    vert = [i for (_, d), i in red.index.items() if d in ("z", "pitch")]
+    sel = np.flatnonzero(np.any(red.T[vert] != 0.0, axis=0))
+    q = np.zeros(nq)
+    q[sel] = np.linalg.solve(K[np.ix_(sel, sel)], (red.T.T @ F_b)[sel])
+    return q
+
+
+def _mass_band(red, Tp, body_list, ct_names):
+    """The constant mass matrix T′ᵀ M_b T′, its reverse Cuthill–McKee order (with the contact
+    bodies' m_var t tᵀ pattern) and its band storage in that order; the index in b of every
+    body's degrees of freedom."""
+    nb, nq = Tp.shape
+    Mb = np.zeros(nb)
+    body_dof = -np.ones((len(body_list), 5), dtype=np.int64)
+    for bi, b in enumerate(body_list):
+        for d in b.dofs:
+            i = red.index[(b.name, d)]
+            body_dof[bi, _DOF[d]] = i
+            Mb[i] = {"y": b.mass, "z": b.mass, "roll": b.inertia[0],
+                     "pitch": b.inertia[1], "yaw": b.inertia[2]}[d]
+    M0 = Tp.T @ (Mb[:, None] * Tp)
+    pattern = np.abs(M0) > 0
+    for name in ct_names:
+        t_row = Tp[red.index[(name, "y")]]
+        nz = np.flatnonzero(t_row)
+        pattern[np.ix_(nz, nz)] = True
+    perm = np.asarray(scipy.sparse.csgraph.reverse_cuthill_mckee(
+        scipy.sparse.csr_matrix(pattern.astype(float)), symmetric_mode=True),
+        dtype=np.int64)
+    iperm = np.empty(nq, dtype=np.int64)
+    iperm[perm] = np.arange(nq)
+    Pp = pattern[np.ix_(perm, perm)]
+    r_, c_ = np.nonzero(Pp)
+    bw = int(np.max(np.abs(r_ - c_))) if r_.size else 0
+    Mp = M0[np.ix_(perm, perm)]
+    mband = np.zeros((nq, bw + 1))
+    for i in range(nq):
+        for k in range(min(bw, i) + 1):
+            mband[i, k] = Mp[i, i - k]
+    return body_dof, M0, mband, bw, perm, iperm
+
+
+def _solid_flags(desc, bodies, ct_names, solid):
+    """Per contact body: solid axle (given, or the description's running gears, or
+    ``body.kind == "wheelset"``)."""
+    if solid is None:
+        gears = getattr(desc, "running_gears", None)
+        stations = [bodies[n].station for n in ct_names]
+        if gears is not None and all(s is not None and s < len(gears) for s in stations):
+            solid = tuple(gears[s].wheels == "solid" for s in stations)
+        else:
+            solid = tuple(bodies[n].kind == "wheelset" for n in ct_names)
+    if len(solid) != len(ct_names):
+        raise InputError("solid", f"got {len(solid)} flags for {len(ct_names)} contact "
+                         "bodies")
+    return solid
+
+
+def _marker_x(conn, body_name, bodies):
+    """Track position along the train of the marker of ``conn`` on ``body_name``."""
+    bod = bodies[body_name]
+    if body_name == conn.body_a and conn.marker_a:
+        return bod.x + bod.marker(conn.marker_a).x
+    if body_name == conn.body_b and conn.body_b not in (TRACK, FRAME) and conn.marker_b:
+        return bod.x + bod.marker(conn.marker_b).x
     return None
 
 
@@ -98,10 +366,28 @@ class TopologySystem:
         running gears when it has them, else ``body.kind == "wheelset"``.
     irregularities : None
         Not yet on this kernel (refused).
+    linear_contact : optional
+        r0, e0, γ0 and Kalker's coefficients (``spec.train.LinearContact``); default
+        ``model.description.contact``.
+    gravity : float, optional
+        g [m/s²]; default ``model.description.options.gravity``.
+    jacobian_band : int, optional
+        Half bandwidth (in states) of the Jacobian kept for CVODE's band solver; default the
+        reach of the forces in the state ordered along the train (the coupling through M⁻¹
+        beyond it decays; twice that band costs 20 % more on the 13-car set between power
+        cars for the same steps), at most n_states − 1 (the whole matrix).
+
+    Notes
+    -----
+    State vector: the coordinates ordered along the train (by the mean position of the body
+    degrees of freedom each moves), each followed by its rate, the internal states after the
+    coordinates of their element (``arrays["pos_q"]``, ``["pos_v"]``, ``["pos_s"]``), so that
+    the Jacobian is banded.
     """
 
     def __init__(self, model, track, speed, *, contact="table", creep_law=None,
-                 nonlinear=None, rear_position=0.0, solid=None, irregularities=None):
+                 nonlinear=None, rear_position=0.0, solid=None, irregularities=None,
+                 jacobian_band=None, linear_contact=None, gravity=None):
         from .system import CONTACT_MODELS, _law, contact_table_for, kernel_table
         red = getattr(model, "reduction", None)
         if red is None:
@@ -116,9 +402,19 @@ class TopologySystem:
         if not (isinstance(speed, (int, float)) and math.isfinite(speed) and speed > 0):
             raise InputError("speed", f"got {speed!r}; expected a speed > 0 m/s")
         desc = model.description
-        if getattr(getattr(desc, "options", None), "carbody_gravity_roll", False):
-            raise InputError("model.carbody_gravity_roll", "the carbody's gravitational roll "
-                             "stiffness is not yet on the topology kernel")
+        pert = getattr(track, "perturbation", None)
+        if pert is not None and pert.kind == "kink":
+            raise InputError("perturbation", "a kink in the track is not yet on the topology "
+                             "kernel; use the Talgo kernel or an initial displacement")
+        ld = getattr(getattr(desc, "intercar", None), "longitudinal_dampers", None)
+        if ld is not None:
+            v, f = np.asarray(ld.velocities, float), np.asarray(ld.forces, float)
+            slope = (f[1] - f[0]) / (v[1] - v[0])
+            if not np.allclose(f, slope * v, rtol=1e-9, atol=0.0):
+                raise InputError("intercar_types.longitudinal_dampers.forces", "the topology "
+                                 "carries the inter-car dampers' linear slope only; a "
+                                 "force–velocity curve that is not a straight line is not yet "
+                                 "on the topology kernel (use the Talgo kernel)")
         nlp = nonlinear if nonlinear is not None else getattr(desc, "nonlinear", None)
         if nlp is None:
             raise InputError("nonlinear", "the description has no [nonlinear] data (wheel "
@@ -134,7 +430,17 @@ class TopologySystem:
         topo = red.topology
         self.creep_law_name, self.law = _law(nlp.creep_law if creep_law is None else creep_law)
         self.friction = float(track.friction if track.friction is not None else nlp.friction)
-        con = desc.contact
+        con = linear_contact if linear_contact is not None else getattr(desc, "contact", None)
+        if con is None:
+            raise InputError("linear_contact", "the description has no [contact] data (r0, "
+                             "e0, γ0, Kalker's coefficients); pass linear_contact=")
+        if gravity is None:
+            gravity = getattr(getattr(desc, "options", None), "gravity", None)
+            if gravity is None:
+                raise InputError("gravity", "the description has no options.gravity; pass "
+                                 "gravity= [m/s²]")
+        if not (isinstance(gravity, (int, float)) and 0.0 < gravity < 100.0):
+            raise InputError("gravity", f"got {gravity!r}; expected g in m/s² (0, 100)")
         self._con = con
 
         # --- body degrees of freedom, contact bodies -------------------------------------
@@ -142,185 +448,47 @@ class TopologySystem:
         nq = red.T.shape[1]
         rows_of = {i: key for key, i in red.index.items()}
         self._row_names = [f"{b} {d}" for b, d in (rows_of[i] for i in range(nb))]
-        contact_rows = {}
-        for c in topo.constraints:
-            if c.kind != "contact":
-                continue
-            bodies = {b for (b, _), _ in c.terms}
-            elim = [(b, d) for (b, d), _ in c.terms if d in ("z", "roll")]
-            if len(bodies) != 1 or len(elim) != 1:
-                raise ModelError(f"contact constraint {c.name!r}: expected one body's z or "
-                                 "roll (and its lateral displacement)")
-            contact_rows[elim[0]] = c.name
-        ct_names = sorted({b for b, _ in contact_rows},
-                          key=lambda n: [b.name for b in topo.bodies].index(n))
-        for name in ct_names:
-            for dd in ("y", "z", "roll", "yaw"):
-                if (name, dd) not in red.index:
-                    raise ModelError(f"contact body {name!r} needs the degree of freedom {dd}")
-            for dd in ("z", "roll"):
-                if (name, dd) not in contact_rows:
-                    raise ModelError(f"contact body {name!r}: its {dd} is not given by a "
-                                     "contact constraint")
+        ct_names, elim_rows, A, Tp = _contact_structure(red)
         self.contact_bodies = tuple(ct_names)
-        elim_rows = np.array(sorted(red.index[k] for k in contact_rows), dtype=np.int64)
-        A = self._constraint_matrix(topo, red.index)
-        # the eliminated rows must appear in their own contact constraint only
-        contact_ci = [i for i, c in enumerate(topo.constraints) if c.kind == "contact"]
-        others = np.setdiff1d(np.arange(A.shape[0]), contact_ci)
-        if elim_rows.size and np.any(A[np.ix_(others, elim_rows)] != 0.0):
-            raise ModelError("a contact body's z or roll appears in another constraint or "
-                             "coordinate; the topology kernel eliminates them by the contact "
-                             "geometry")
-        Tp = np.array(red.T, dtype=float)
-        Tp[elim_rows] = 0.0
         self._Tp = Tp
 
-        # --- frame points, pairs, offsets -------------------------------------------------
-        points: dict[float, int] = {}
-
-        def point(xpos):
-            key = round(float(xpos), 9)
-            if key not in points:
-                points[key] = len(points)
-            return points[key]
-
+        # --- frame points, pairs, offsets of the multi-body constraint rows ---------------
         bodies = {b.name: b for b in topo.bodies}
         body_list = list(topo.bodies)
-        pairs: dict[tuple, int] = {}
-
-        def pair(body_name, xm):
-            bod = bodies[body_name]
-            if abs(xm - bod.x) < 1e-9:
-                return -1
-            key = (body_name, round(float(xm), 9))
-            if key not in pairs:
-                pairs[key] = len(pairs)
-            return pairs[key]
-
+        frames = _Frames(bodies)
         for b in body_list:
-            point(b.x)
-        # constraint and coordinate rows over several bodies: written in the first body's frame
-        terms_rows = [c.terms for c in topo.constraints] + [c.terms for c in topo.coordinates]
-        off_rows, off_terms = [], []
-        for r, terms in enumerate(terms_rows):
-            ref = bodies[terms[0][0][0]].x
-            tl = [(pair(b, ref), _DOF[d], coef) for (b, d), coef in terms]
-            tl = [t for t in tl if t[0] >= 0 and t[1] in (0, 2, 4)]
-            if tl:
-                off_rows.append(r)
-                off_terms.append(tl)
-        G = np.zeros((nb, len(off_rows)))
-        if off_rows:
-            E = np.zeros((A.shape[0], len(off_rows)))
-            E[off_rows, np.arange(len(off_rows))] = 1.0
-            G = -np.linalg.solve(A, E)
-            G[np.abs(G) < 1e-14 * max(1.0, np.abs(G).max())] = 0.0
-            G[elim_rows] = 0.0
+            frames.point(b.x)
+        off_terms, G = _offsets(topo, bodies, frames, A, elim_rows, nb)
 
-        # --- elements over the body degrees of freedom -------------------------------------
-        eye = Reduction(topo, red.index, np.eye(nb), np.zeros((nb, topo.n_inputs)), red.names,
-                        red.units, red.semi_gauge)
-        topo_full = dataclasses.replace(topo, bodies=tuple(
-            dataclasses.replace(b, markers=tuple(dataclasses.replace(m, roll="body")
-                                                 for m in b.markers)) for b in topo.bodies))
-        eye_full = Reduction(topo_full, red.index, np.eye(nb), np.zeros((nb, topo.n_inputs)),
-                             red.names, red.units, red.semi_gauge)
-        ctx = BuildContext(eye, con, model.geometry, None, ())
-        ctx_full = BuildContext(eye_full, con, model.geometry, None, ())
-        el_law, el_row, el_par, el_state, par = [], [0], [], [], []
-        L_rows, X_rows = [], []
-        self._elements = []
-        ns = 0
-        for conn in topo.connections:
-            kind = KINDS[conn.kind]
-            if kind.law == "wheel_rail_contact":
-                continue
-            if kind.law not in LAW_IDS:
-                raise InputError(f"{conn.path or conn.name}.kind", f"{conn.kind!r} has no "
-                                 "compiled law on the topology kernel")
-            els = kind.build(conn, ctx)
-            els_full = KINDS[conn.kind].build(dataclasses.replace(conn), ctx_full)
-            for e, ef in zip(els, els_full):
-                el_law.append(LAW_IDS[kind.law])
-                el_par.append(len(par))
-                par.extend(law_parameters(e, conn.params, kind.law))
-                el_state.append(ns)
-                ns += LAW_STATES[kind.law]
-                for i in range(len(e.local)):
-                    row = []
-                    for col in np.flatnonzero(e.J[i]):
-                        bname, dname = rows_of[col]
-                        xm = self._marker_x(conn, bname, bodies)
-                        row.append((int(col), float(e.J[i, col]),
-                                    pair(bname, xm) if xm is not None else -1, _DOF[dname]))
-                    L_rows.append(row)
-                    extra = ef.J[i] - e.J[i]
-                    X_rows.append([(int(c), float(extra[c])) for c in np.flatnonzero(extra)])
-                el_row.append(len(L_rows))
-                self._elements.append((conn, e))
+        tab = _element_table(model, red, con, bodies, frames)
+        el_law, el_row, el_par, el_state, par = (tab[k] for k in ("el_law", "el_row", "el_par",
+                                                                 "el_state", "par"))
+        L_rows, X_rows, ns = tab["L_rows"], tab["X_rows"], tab["ns"]
+        # couplers: assembled unstrained at the vehicles' own static state (as the builders'
+        # static loads assume), their reference deflection is their deflection there
+        l_d0 = np.zeros(len(L_rows))
+        if "coupler" in tab["row_kind"]:
+            b_static = Tp @ _uncoupled_static_state(model, red, gravity)
+            for r, (row, kind) in enumerate(zip(L_rows, tab["row_kind"])):
+                if kind == "coupler":
+                    l_d0[r] = sum(v * b_static[c] for c, v, _, _ in row)
+        self._elements = tab["elements"]
         self.n_internal = ns
         n_el = len(el_law)
 
-        # pairs -> points
-        pair_b, pair_m, pair_mid, pair_h = [], [], [], []
-        for (bname, xm), k in sorted(pairs.items(), key=lambda kv: kv[1]):
-            bod = bodies[bname]
-            pair_b.append(point(bod.x))
-            pair_m.append(point(xm))
-            pair_mid.append(point(0.5 * (bod.x + xm)))
-            pair_h.append(bod.height)
-        pt_x = np.zeros(len(points))
-        for key, i in points.items():
-            pt_x[i] = key
+        pair_b, pair_m, pair_mid, pair_h, pt_x = frames.arrays()
 
-        # --- mass ------------------------------------------------------------------------
-        Mb = np.zeros(nb)
-        body_dof = -np.ones((len(body_list), 5), dtype=np.int64)
-        for bi, b in enumerate(body_list):
-            for d in b.dofs:
-                i = red.index[(b.name, d)]
-                body_dof[bi, _DOF[d]] = i
-                Mb[i] = {"y": b.mass, "z": b.mass, "roll": b.inertia[0],
-                         "pitch": b.inertia[1], "yaw": b.inertia[2]}[d]
-        M0 = Tp.T @ (Mb[:, None] * Tp)
+        body_dof, M0, mband, bw, perm, iperm = _mass_band(red, Tp, body_list, ct_names)
         self.M0 = M0
-        pattern = np.abs(M0) > 0
-        for name in ct_names:
-            t_row = Tp[red.index[(name, "y")]]
-            nz = np.flatnonzero(t_row)
-            pattern[np.ix_(nz, nz)] = True
-        perm = np.asarray(scipy.sparse.csgraph.reverse_cuthill_mckee(
-            scipy.sparse.csr_matrix(pattern.astype(float)), symmetric_mode=True),
-            dtype=np.int64)
-        iperm = np.empty(nq, dtype=np.int64)
-        iperm[perm] = np.arange(nq)
-        Pp = pattern[np.ix_(perm, perm)]
-        r_, c_ = np.nonzero(Pp)
-        bw = int(np.max(np.abs(r_ - c_))) if r_.size else 0
-        Mp = M0[np.ix_(perm, perm)]
-        mband = np.zeros((nq, bw + 1))
-        for i in range(nq):
-            for k in range(min(bw, i) + 1):
-                mband[i, k] = Mp[i, i - k]
 
         # --- contact ---------------------------------------------------------------------
-        if solid is None:
-            gears = getattr(desc, "running_gears", None)
-            stations = [bodies[n].station for n in ct_names]
-            if gears is not None and all(s is not None and s < len(gears) for s in stations):
-                solid = tuple(gears[s].wheels == "solid" for s in stations)
-            else:
-                solid = tuple(bodies[n].kind == "wheelset" for n in ct_names)
-        if len(solid) != len(ct_names):
-            raise InputError("solid", f"got {len(solid)} flags for {len(ct_names)} contact "
-                             "bodies")
+        solid = _solid_flags(desc, bodies, ct_names, solid)
         geo = model.geometry
         self.table = None
         tab_x0, tab_dx, tab_c = 0.0, 1.0, np.zeros((4, 1, 19))
         spin_radius = con.r0
         if contact == "table":
-            self.table = contact_table_for(desc, track)
+            self.table = contact_table_for(_TableSource(nlp, con), track)
             tab_x0, tab_dx, tab_c = kernel_table(self.table)
             spin_radius = float(0.5 * (self.table(0.0, "rolling_radius_left")
                                        + self.table(0.0, "rolling_radius_right")))
@@ -332,13 +500,13 @@ class TopologySystem:
         ka = al.kernel_arrays()
         self.rear_position = float(rear_position)
 
-        # --- state layout ----------------------------------------------------------------
+        # --- state layout along the train, the Jacobian's force pattern and colours --------
+        layout = self._layout(red, Tp, ct_names, bodies, body_list, L_rows, X_rows, el_row,
+                              el_law, jacobian_band)
+        pos_q, pos_v, pos_s, st_kind, st_index, col_ptr, col_idx, pat_ptr, pat_idx, hb = layout
         self.n_states = 2 * nq + ns
-        pos_q = np.arange(nq, dtype=np.int64)
-        pos_v = nq + np.arange(nq, dtype=np.int64)
-        pos_s = 2 * nq + np.arange(max(ns, 1), dtype=np.int64)
         self.arrays = dict(pos_q=pos_q, pos_v=pos_v, pos_s=pos_s)
-        self.half_band = self.n_states - 1
+        self.half_band = hb
         n_ct = len(ct_names)
         self.train = _Gears(n_ct)
         stations = [bodies[n].x for n in ct_names]
@@ -377,6 +545,8 @@ class TopologySystem:
             x_ptr[i + 1] = x_ptr[i] + len(r)
         x_idx = np.array([e[0] for r in X_rows for e in r], dtype=np.int64)
         x_val = np.array([e[1] for r in X_rows for e in r], dtype=float)
+        typ = np.full(self.n_states, 1e-3)      # difference steps' scale [m, rad]
+        typ[pos_v] = 1e-2                       # [m/s, rad/s]
         max_local = max([el_row[i + 1] - el_row[i] for i in range(n_el)] + [1])
         E_young = nlp.young_modulus
         f = dict(
@@ -394,7 +564,7 @@ class TopologySystem:
             trk_dcross=np.ascontiguousarray(ka[4], dtype=float),
             trk_heading0=np.ascontiguousarray(ka[5], dtype=float),
             trk_contact_distance=float(ka[6]),
-            body_pt=np.array([point(b.x) for b in body_list], dtype=np.int64),
+            body_pt=np.array([frames.point(b.x) for b in body_list], dtype=np.int64),
             body_dof=body_dof, body_mass=np.array([b.mass for b in body_list], dtype=float),
             body_inertia=np.array([b.inertia for b in body_list], dtype=float),
             body_gyro=np.array([b.spin_inertia / b.wheel_radius if b.spin_inertia > 0 else 0.0
@@ -405,11 +575,10 @@ class TopologySystem:
             el_law=np.array(el_law, dtype=np.int64), el_row=np.array(el_row, dtype=np.int64),
             el_par=np.array(el_par, dtype=np.int64),
             el_state=np.array(el_state, dtype=np.int64), par=np.array(par + [0.0], dtype=float),
-            l_ptr=l_ptr, l_idx=l_idx, l_val=l_val, l_pair=l_pair, l_dof=l_dof,
+            l_ptr=l_ptr, l_idx=l_idx, l_val=l_val, l_pair=l_pair, l_dof=l_dof, l_d0=l_d0,
             x_ptr=x_ptr, x_idx=x_idx, x_val=x_val,
             mband0=mband, bw=bw, perm=perm, iperm=iperm,
-            speed=self.speed, gravity=float(getattr(getattr(desc, "options", None), "gravity",
-                                                    9.81)),
+            speed=self.speed, gravity=float(gravity),
             mode=0 if contact == "table" else 1, creep_law=int(self.law),
             r0=float(con.r0), e0=float(con.e0),
             estar=float(E_young / (2.0 * (1.0 - nlp.poisson_ratio ** 2))),
@@ -424,25 +593,27 @@ class TopologySystem:
             w_sdot=np.zeros(max(ns, 1)), w_Q=np.zeros(nq), w_acc=np.zeros(nq),
             w_B=np.zeros((nq, bw + 1)), w_b=np.zeros(nb), w_bd=np.zeros(nb),
             w_boffdd=np.zeros(nb), w_F=np.zeros(nb), w_Fr=np.zeros(nb),
-            w_off=np.zeros(max(len(off_rows), 1)), w_offd=np.zeros(max(len(off_rows), 1)),
-            w_offdd=np.zeros(max(len(off_rows), 1)),
-            w_delta=np.zeros((max(len(pairs), 1), 5)),
-            w_deltad=np.zeros((max(len(pairs), 1), 5)),
-            w_deltadd=np.zeros((max(len(pairs), 1), 5)),
-            w_ps=np.zeros(len(points)), w_ang=np.zeros((6, len(points))),
+            w_off=np.zeros(max(len(off_terms), 1)), w_offd=np.zeros(max(len(off_terms), 1)),
+            w_offdd=np.zeros(max(len(off_terms), 1)),
+            w_delta=np.zeros((max(len(frames.pairs), 1), 5)),
+            w_deltad=np.zeros((max(len(frames.pairs), 1), 5)),
+            w_deltadd=np.zeros((max(len(frames.pairs), 1), 5)),
+            w_ps=np.zeros(pt_x.size), w_ang=np.zeros((6, pt_x.size)),
             w_d=np.zeros(max_local), w_dd=np.zeros(max_local), w_f=np.zeros(max_local),
-            w_ct=np.zeros((max(n_ct, 1), 8)), w_gval=np.zeros(19), w_gder=np.zeros(19),
+            w_ct=np.zeros((max(n_ct, 1), 18)), w_gval=np.zeros(19), w_gder=np.zeros(19),
             w_wk=np.zeros(32), w_N=np.zeros((max(n_ct, 1), 2)),
             w_dT=np.zeros((max(n_ct, 1), 2)), diag_w=np.zeros((max(n_ct, 1), 2, 12)),
-            diag_r=np.zeros((max(n_ct, 1), 5)))
+            diag_r=np.zeros((max(n_ct, 1), 5)), jac_typ=typ,
+            w_jf0=np.zeros(self.n_states), w_jf1=np.zeros(self.n_states),
+            w_jxp=np.zeros(self.n_states), half_band=int(hb), st_kind=st_kind,
+            st_index=st_index, col_ptr=col_ptr, col_idx=col_idx, pat_ptr=pat_ptr,
+            pat_idx=pat_idx, w_Q0=np.zeros(nq), w_S0=np.zeros(max(ns, 1)), w_a0=np.zeros(nq),
+            w_vec=np.zeros(nq), w_dm=np.zeros(max(n_ct, 1)))
         missing = set(tk.KernelData._fields) ^ set(f)
         assert not missing, missing
         self.data = tk.KernelData(**f)
         self._kd = tk.kernel_struct(self.data)
-        self._jw = (np.zeros(self.n_states), np.zeros(self.n_states), np.zeros(self.n_states))
-        typ = np.full(self.n_states, 1e-3)
-        typ[pos_v] = 1e-2
-        self._typ = typ
+        self._xdot_out = np.zeros(self.n_states)
         self.stop_events = (
             StopEvent("contact", _contact_stop, "table range, divergence, Nadal, lift-off, "
                       "ΔQ/Q, Prud'homme of every contact body (raildyn.simulation.integrate)"),
@@ -450,6 +621,104 @@ class TopologySystem:
                       "× the divergence limit"))
 
     # -- construction helpers ------------------------------------------------------------
+    @staticmethod
+    def _layout(red, Tp, ct_names, bodies, body_list, L_rows, X_rows, el_row, el_law,
+                jacobian_band):
+        """State order along the train, force pattern of each state, colours, half band."""
+        nb, nq = Tp.shape
+        rows_of = {i: key for key, i in red.index.items()}
+        Teff = np.abs(Tp) > 0
+        for name in ct_names:       # z, roll of a contact body follow its lateral position
+            iy = red.index[(name, "y")]
+            for dd in ("z", "roll"):
+                Teff[red.index[(name, dd)]] = Teff[iy]
+        xb = np.array([bodies[rows_of[i][0]].x for i in range(nb)])
+        cnt = Teff.sum(axis=0)
+        xq = (Teff * xb[:, None]).sum(axis=0) / np.maximum(cnt, 1)
+        n_el = len(el_law)
+        law_of = {v: k for k, v in LAW_IDS.items()}
+        el_cols = []
+        for k in range(n_el):
+            rows = range(el_row[k], el_row[k + 1])
+            el_cols.append(sorted({e[0] for r in rows for e in L_rows[r]}
+                                  | {e[0] for r in rows for e in X_rows[r]}))
+        Pb = np.zeros((nb, nb), dtype=bool)
+        for cols in el_cols:
+            Pb[np.ix_(cols, cols)] = True
+        for b in body_list:
+            idx = [red.index[(b.name, d)] for d in b.dofs]
+            Pb[np.ix_(idx, idx)] = True
+        Ti = Teff.astype(float)
+        PQ = (Ti.T @ Pb.astype(float) @ Ti) > 0
+        el_q = [np.flatnonzero(Teff[cols].any(axis=0)) if cols else np.array([], int)
+                for cols in el_cols]
+        state_el = [k for k in range(n_el) for _ in range(LAW_STATES[law_of[el_law[k]]])]
+        ns = len(state_el)
+        items = [(float(xq[i]), 0, i) for i in range(nq)] + [
+            (float(xq[el_q[k]].mean()) if el_q[k].size else 0.0, 1, j)
+            for j, k in enumerate(state_el)]
+        items.sort()
+        pos_q = np.zeros(nq, dtype=np.int64)
+        pos_v = np.zeros(nq, dtype=np.int64)
+        pos_s = np.zeros(max(ns, 1), dtype=np.int64)
+        n = 2 * nq + ns
+        st_kind = np.zeros(n, dtype=np.int64)
+        st_index = np.zeros(n, dtype=np.int64)
+        p = 0
+        for _, kind, i in items:
+            if kind == 0:
+                pos_q[i], pos_v[i] = p, p + 1
+                st_kind[p], st_index[p] = 0, i
+                st_kind[p + 1], st_index[p + 1] = 1, i
+                p += 2
+            else:
+                pos_s[i] = p
+                st_kind[p], st_index[p] = 2, i
+                p += 1
+        # force rows (Q_0 … Q_nq−1, then the internal rates) reached by each state
+        s_of_q = [[] for _ in range(nq)]
+        for j, k in enumerate(state_el):
+            for i in el_q[k]:
+                s_of_q[i].append(nq + j)
+        pattern = []
+        for c in range(n):
+            i = st_index[c]
+            if st_kind[c] < 2:
+                pattern.append(sorted(list(np.flatnonzero(PQ[:, i])) + s_of_q[i]))
+            else:
+                pattern.append(sorted(list(el_q[state_el[i]]) + [nq + i]))
+        pat_ptr = np.zeros(n + 1, dtype=np.int64)
+        for c in range(n):
+            pat_ptr[c + 1] = pat_ptr[c] + len(pattern[c])
+        pat_idx = np.array([r for rows in pattern for r in rows], dtype=np.int64)
+        # greedy colouring: states with no force row in common share a colour
+        used = []
+        colour_of = np.zeros(n, dtype=np.int64)
+        for c in range(n):
+            rows = set(pattern[c])
+            for g, u in enumerate(used):
+                if not (u & rows):
+                    u |= rows
+                    colour_of[c] = g
+                    break
+            else:
+                used.append(set(rows))
+                colour_of[c] = len(used) - 1
+        order = np.argsort(colour_of, kind="stable")
+        col_ptr = np.searchsorted(colour_of[order], np.arange(len(used) + 1)).astype(np.int64)
+        col_idx = order.astype(np.int64)
+        row_state = np.concatenate([pos_v, pos_s[:ns]])
+        reach = max([abs(int(row_state[r]) - c) for c in range(n) for r in pattern[c]] + [1])
+        if jacobian_band is None:
+            hb = min(n - 1, reach)
+        else:
+            if not (isinstance(jacobian_band, (int, np.integer)) and jacobian_band >= 1):
+                raise InputError("jacobian_band", f"got {jacobian_band!r}; expected an "
+                                 "integer >= 1 (states on each side of the diagonal)")
+            hb = min(n - 1, int(jacobian_band))
+        return (pos_q, pos_v, pos_s, st_kind, st_index, col_ptr, col_idx, pat_ptr, pat_idx,
+                hb)
+
     @staticmethod
     def _constraint_matrix(topo, index):
         nb = len(index)
@@ -459,16 +728,6 @@ class TopologySystem:
             for key, coef in terms:
                 A[r, index[key]] += coef
         return A
-
-    @staticmethod
-    def _marker_x(conn, body_name, bodies):
-        """Track position along the train of the marker of ``conn`` on ``body_name``."""
-        bod = bodies[body_name]
-        if body_name == conn.body_a and conn.marker_a:
-            return bod.x + bod.marker(conn.marker_a).x
-        if body_name == conn.body_b and conn.body_b != TRACK and conn.marker_b:
-            return bod.x + bod.marker(conn.marker_b).x
-        return None
 
     # -- kernel calls --------------------------------------------------------------------
     def reset(self):
@@ -489,9 +748,19 @@ class TopologySystem:
     def jac(self, t, x, xdot, J):
         """∂ẋ/∂x at (t, x) into ``J`` (CVODE ``jacfn`` signature; full matrix, forward
         differences in one compiled call)."""
-        f0, f1, xp = self._jw
-        tk.jacobian(float(t), np.ascontiguousarray(x, dtype=float), self._kd, J, f0, f1, xp,
-                    self._typ)
+        tk.jacobian(float(t), np.ascontiguousarray(x, dtype=float), self._kd, J, -1)
+
+    def direct_callbacks(self):
+        """(rhs, jac) cfuncs of the direct CVODE backend (:mod:`.topology_direct`)."""
+        import numba
+
+        from .topology_direct import callbacks
+        return callbacks(numba.typeof(self._kd))
+
+    def direct_descriptor(self, keep):
+        """The descriptor the direct CVODE callbacks read (:mod:`.topology_direct`)."""
+        from .topology_direct import descriptor
+        return descriptor(self, keep)
 
     def static_residual(self, t, qs):
         """Generalised forces at zero velocity and internal-state rates, for q and s in ``qs``."""
@@ -499,7 +768,8 @@ class TopologySystem:
         x = self.pack(qs[:nq], np.zeros(nq), qs[nq:])
         out = np.zeros(self.n_states)
         tk.rhs(float(t), x, self._kd, out, 0, True)
-        return np.concatenate([out[:nq], out[2 * nq:2 * nq + self.n_internal]])
+        a = self.arrays
+        return np.concatenate([out[a["pos_q"]], out[a["pos_s"][:self.n_internal]]])
 
     def diagnostics(self, t, x):
         """(ẋ, wheels (n, 2, 12), contact bodies (n, 5), lift-offs) at (t, x), the normal
@@ -509,6 +779,12 @@ class TopologySystem:
         tk.rhs(float(t), x, self._kd, xdot, 1, False)
         lifts = tk.rhs(float(t), x, self._kd, xdot, -1, False)
         return xdot, self.data.diag_w.copy(), self.data.diag_r.copy(), lifts
+
+    def record(self, t, x, k, X, XD, W, R):
+        """Store the output point (t, x) in row ``k`` of the state, rate, wheel and
+        contact-body arrays (what :meth:`diagnostics` returns, in one compiled call)."""
+        return tk.record(float(t), np.ascontiguousarray(x, dtype=float), self._kd,
+                         self._xdot_out, int(k), X, XD, W, R)
 
     def body_dofs(self, x, t=0.0):
         """The body degrees of freedom b at (t, x) (reduction order)."""
@@ -522,18 +798,19 @@ class TopologySystem:
         return self.data.nq
 
     def pack(self, q, v, s=None):
-        nq = self.ndof
+        a = self.arrays
         x = np.zeros(self.n_states)
-        x[:nq] = q
-        x[nq:2 * nq] = v
+        x[a["pos_q"]] = q
+        x[a["pos_v"]] = v
         if self.n_internal and s is not None:
-            x[2 * nq:] = s
+            x[a["pos_s"][:self.n_internal]] = s
         return x
 
     def unpack(self, x):
         x = np.asarray(x)
-        nq = self.ndof
-        return x[..., :nq], x[..., nq:2 * nq], x[..., 2 * nq:2 * nq + self.n_internal]
+        a = self.arrays
+        return (x[..., a["pos_q"]], x[..., a["pos_v"]],
+                x[..., a["pos_s"][:self.n_internal]])
 
     def mass_matrix(self, q):
         """M(q) [kg…] in the model's coordinate order (for checks)."""
@@ -569,7 +846,7 @@ class TopologySystem:
             law, p0 = int(D.el_law[e]), int(D.el_par[e])
             for li, row in enumerate(range(D.el_row[e], D.el_row[e + 1])):
                 sl = slice(D.l_ptr[row], D.l_ptr[row + 1])
-                d = float(D.l_val[sl] @ b[D.l_idx[sl]])
+                d = float(D.l_val[sl] @ b[D.l_idx[sl]]) - D.l_d0[row]
                 if law in (0, 1):
                     E += 0.5 * D.par[p0 + 2 * li] * d * d
                 elif law in (2, 3):
