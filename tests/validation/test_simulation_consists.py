@@ -141,7 +141,7 @@ def test_stop_event_of_the_consist(car):
     sim = raildyn.simulate(car, track, speed=60.0, t_end=1.0, output_rate=50.0,
                            events={"divergence_limit": 1e-3})
     assert sim.status == "divergence"
-    assert "rodal" in sim.message and "1.0 mm" in sim.message
+    assert sim.message.startswith("wheelset ") and "1.0 mm" in sim.message
     assert sim.simulated_s < 0.05
     u0 = sim.dataset["rodal_lateral_displacement"].isel(time=0).values
     np.testing.assert_allclose(u0, 0.003, atol=1e-4)
