@@ -110,3 +110,24 @@ def test_input_errors(tables):
     # the ±0.225 mm tread jumps are 0.45 mm apart: a 1 mm transition would merge them
     with pytest.raises(InputError, match="overlap"):
         smooth_contact_jumps(rigid.u, rigid.data, 1e-3, rigid.attrs["jump_threshold"])
+
+
+def test_two_jumps_of_one_wheel_within_the_band_are_one_transfer():
+    """r0 = 0.46 m: the flange-root jump splits into two 0.05 mm apart (u = −6.275 and
+    −6.225 mm, one wheel). A 0.1 mm band cannot hold both transitions: the load passes from
+    the branch before the first to the branch after the second over one band. Γw stays
+    continuous with its slope between the two branches' (no step), and the table is the
+    rigid one outside the band."""
+    setup = dict(SETUP, r0_left=0.46)
+    rigid = compute_contact_table("S1002", "UIC60", **setup)
+    smooth = compute_contact_table("S1002", "UIC60", jump_smoothing=1e-4, **setup)
+    u, w, w0 = smooth.u, smooth.data["w"], rigid.data["w"]
+    band = (u > -6.45e-3) & (u < -6.05e-3)
+    slope = np.diff(w) / np.diff(u)
+    s0 = np.diff(w0) / np.diff(u)
+    inside = band[1:] & band[:-1]
+    near = (u > -7.0e-3) & (u < -5.5e-3)           # no other jump there
+    assert np.all(np.abs(w - w0)[near & ~band] == 0.0)
+    # the slope runs between the branches' without the rigid table's step at either jump
+    assert np.max(np.abs(np.diff(slope[inside]))) < 0.7 * np.max(np.abs(np.diff(s0[inside])))
+    assert np.max(np.abs(w - w0)[band]) < 1e-4               # below 0.1 mm, as for one jump

@@ -445,6 +445,7 @@ def test_series_dampers_carry_no_static_load():
                if e.series_stiffness is not None else e for e in others]
     loads = static_wheel_loads(red, relaxed, 9.81)
     np.testing.assert_allclose(Q, loads, rtol=1e-9)
+    np.testing.assert_allclose(model.axle_loads, loads, rtol=1e-9)   # the builders' loads now
     as_springs = static_wheel_loads(red, springs, 9.81)
     assert np.max(np.abs(as_springs - loads) / loads) > 0.01
     con, geo = model.description.contact, model.geometry

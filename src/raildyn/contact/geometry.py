@@ -711,7 +711,10 @@ def smooth_contact_jumps(u, cols, width: float, jump_threshold: float):
     0.084 mm for L = 0.1 mm (0.17 mm for 0.2 mm), of the order of δ: physically small.
     The tread jumps (|u| ≈ 0.23 and 4.9 mm, ΔΓw′ ≤ 0.1) change Γw by < 2 µm. Flags of
     two-point and flange contact and the jump locations are those of the rigid table
-    (the caller keeps them).
+    (the caller keeps them). Jumps of one wheel within half a band of each other (two within
+    a few hundredths of a mm, as S1002 on UIC60 gives for some wheel radii and flange-back
+    distances) are one transfer: from the branch before the first to the branch after the
+    last, over one band.
 
     Parameters
     ----------
@@ -740,40 +743,56 @@ def smooth_contact_jumps(u, cols, width: float, jump_threshold: float):
     u = np.asarray(u, float)
     n = u.size
     du = float(u[1] - u[0])
-    jumps = sorted({int(i) for side in ("left", "right") for i in np.flatnonzero(
-        np.abs(np.diff(cols[f"wheel_contact_y_{side}"])) > jump_threshold)})
+    side_of = {}
+    for side in ("left", "right"):
+        for i in np.flatnonzero(np.abs(np.diff(cols[f"wheel_contact_y_{side}"])) > jump_threshold):
+            side_of.setdefault(int(i), set()).add(side)
+    jumps = sorted(side_of)
     m = int(np.ceil(0.5 * width / du - 1e-9))       # band half-width in grid points
     reach = m + 2                                   # points examined on each side of a jump
-    for i, j in zip(jumps[:-1], jumps[1:]):
-        # bands apart and each branch stencil (3 points) outside the neighbouring band
-        if j - i < max(m + 3, 2 * m + 1):
+    apart = max(m + 3, 2 * m + 1)    # bands apart and each branch stencil outside the next band
+    # jumps of one wheel within half a band of each other are one transfer of the load: from
+    # the branch before the first to the branch after the last (the short branch between
+    # them, narrower than the band and than the contact patch, is passed over)
+    clusters = []
+    for i in jumps:
+        if clusters and i - clusters[-1][1] <= m and side_of[i] == side_of[clusters[-1][1]]:
+            clusters[-1][1] = i
+        else:
+            clusters.append([i, i])
+    for (_, i), (j, _) in zip(clusters[:-1], clusters[1:]):
+        if j - i < apart:
             raise InputError("jump_smoothing", f"{width!r} m: the transitions of the contact "
                              f"jumps at u = {0.5 * (u[i] + u[i + 1]) * 1e3:.3f} and "
                              f"{0.5 * (u[j] + u[j + 1]) * 1e3:.3f} mm overlap; use a smaller "
                              f"width (they are {(j - i) * du * 1e3:.3f} mm apart)")
-    for i in jumps:
-        if i + 1 - reach < 2 or i + reach > n - 3:
+    for first, last in clusters:
+        if first + 1 - reach < 2 or last + reach > n - 3:
             raise InputError("jump_smoothing", f"{width!r} m: the transition of the contact "
-                             f"jump at u = {0.5 * (u[i] + u[i + 1]) * 1e3:.3f} mm reaches the "
-                             f"end of the table (±{u[-1] * 1e3:.3f} mm); use a smaller width "
-                             f"or a larger u_max")
+                             f"jump at u = {0.5 * (u[first] + u[last + 1]) * 1e3:.3f} mm "
+                             f"reaches the end of the table (±{u[-1] * 1e3:.3f} mm); use a "
+                             "smaller width or a larger u_max")
     out = {k: (np.array(v, float) if k in SMOOTHED else v) for k, v in cols.items()}
     windows = []
-    for i in jumps:
-        lo, hi = i + 1 - reach, i + reach                    # points i-reach+1 .. i+reach
+    for i, last in clusters:
+        ib = last + 1                                        # first point of branch B
+        lo, hi = i + 1 - reach, last + reach                 # points i-reach+1 .. last+reach
         uu = u[lo:hi + 1]
         before = uu <= u[i]
+        after = uu >= u[ib]
+        between = ~before & ~after
 
         def branches(name):
             q = np.asarray(cols[name], float)
-            log = name in _POSITIVE_BLEND and np.all(q[i - 2:i + 4] > 0)
+            log = name in _POSITIVE_BLEND and np.all(q[i - 2:i + 1] > 0) and np.all(
+                q[ib:ib + 3] > 0)
             f = np.log if log else (lambda v: v)
-            qa, qb = f(q[i - 2:i + 1]), f(q[i + 1:i + 4])
+            qa, qb = f(q[i - 2:i + 1]), f(q[ib:ib + 3])
             da = (3.0 * qa[2] - 4.0 * qa[1] + qa[0]) / (2.0 * du)
             db = (-3.0 * qb[0] + 4.0 * qb[1] - qb[2]) / (2.0 * du)
             cur = f(q[lo:hi + 1])
             A = np.where(before, cur, qa[2] + da * (uu - u[i]))
-            B = np.where(before, qb[0] + db * (uu - u[i + 1]), cur)
+            B = np.where(after, cur, qb[0] + db * (uu - u[ib]))
             return A, B, da, db, log
 
         wA, wB, dwa, dwb, _ = branches("w")
@@ -808,6 +827,10 @@ def smooth_contact_jumps(u, cols, width: float, jump_threshold: float):
         out["delta_r"][sl] = np.where(changed, out["rolling_radius_left"][sl]
                                       - out["rolling_radius_right"][sl], out["delta_r"][sl])
         k = np.flatnonzero(changed)
+        if np.any(between & ~changed):
+            raise InputError("jump_smoothing", f"{width!r} m: the contact jumps at u = "
+                             f"{u[i] * 1e3:.3f} … {u[ib] * 1e3:.3f} mm are too far apart to "
+                             "be blended as one; use a larger width")
         if changed[0] or changed[-1]:
             raise AnalysisError(f"contact jump at u = {0.5 * (u[i] + u[i + 1]):.6g} m: the "
                                 f"smoothing band of width {width!r} m is wider than expected "
