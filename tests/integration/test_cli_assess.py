@@ -1,6 +1,5 @@
 """raildyn assess: EN 14363-style quantities of real runs, their limits and the report."""
 
-import json
 
 import numpy as np
 import pytest

@@ -2,7 +2,6 @@
 "hardening"), and the optional ΔQ/Q event stops at its threshold; the recorded outputs agree
 with the stop message."""
 
-import numpy as np
 import pytest
 
 from raildyn.simulation import NonlinearSystem, simulate, static_equilibrium

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import raildyn
-from raildyn.model.assembly import assemble, axle_loads, guidance_rows, yaw_rows
+from raildyn.model.assembly import assemble, axle_loads, guidance_rows
 from raildyn.model.coordinates import TrainCoordinates
 
 from ..conftest import EXAMPLES

@@ -1,7 +1,6 @@
 """Train and rig descriptions: validation errors name the field, the value and what is allowed."""
 
 import re
-import tomllib
 
 import pytest
 

@@ -10,7 +10,7 @@ import pytest
 import raildyn
 from raildyn.errors import InputError
 from raildyn.spec.vehicles import load
-from raildyn.track.spec import load_track, parse_track
+from raildyn.track.spec import parse_track
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 G = 9.81

@@ -44,7 +44,6 @@ class ReportInputs:
 
 def collect(folders: Iterable[str | Path], train: str | Path | None = None) -> ReportInputs:
     """Find the results in ``folders`` (see the module docstring)."""
-    import xarray as xr
     found = ReportInputs()
     for f in folders:
         folder = Path(f)

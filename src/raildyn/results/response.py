@@ -131,7 +131,7 @@ class ResponseResult:
         nmv = self.mean_comfort()
         if nmv:
             worst = max(nmv, key=nmv.get)
-            lines.append(f"mean comfort N_MV (EN 12299, from the PSDs, a_x = 0): "
+            lines.append("mean comfort N_MV (EN 12299, from the PSDs, a_x = 0): "
                          + ", ".join(f"{k} {v:.3g}" for k, v in nmv.items()))
             lines.append(f"largest N_MV: {nmv[worst]:.3g} at {worst}")
         return "\n".join(lines)
