@@ -38,27 +38,30 @@ CONTACT_MODELS = ("table", "joly")
 
 
 @lru_cache(maxsize=8)
-def _table(wheel, rail, gauge, r0, flange_back, inclination, u_max):
+def _table(wheel, rail, gauge, r0, flange_back, inclination, u_max, jump_smoothing=1e-4):
     # contact jumps spread over 0.1 mm of u (raildyn.contact.geometry.smooth_contact_jumps):
     # Γw rises at most 0.084 mm above the rigid one at the S1002/UIC60 flange jump, below
     # the elastic approach; the demo needs about 4700 instead of 6900 RHS calls
     from ..contact.geometry import compute_contact_table
     return compute_contact_table(wheel, rail, gauge=gauge, r0_left=r0, flange_back=flange_back,
-                                 inclination=inclination, u_max=u_max, jump_smoothing=1e-4)
+                                 inclination=inclination, u_max=u_max,
+                                 jump_smoothing=jump_smoothing)
 
 
-def contact_table_for(train: Train, track: Track):
+def contact_table_for(train: Train, track: Track, jump_smoothing: float = 1e-4):
     """Rigid contact table of the train's wheels on the track's rails (cached).
 
     The track's ``rails.inclination`` is the target inclination of the rails
     (:func:`raildyn.contact.profiles.incline_rail`): the shipped UIC60, drawn canted 1:40, is
-    left as it is for "1/40" and un-canted for "none".
+    left as it is for "1/40" and un-canted for "none". ``jump_smoothing`` [m]: width over
+    which the contact jumps are spread (0: the rigid table's jumps, as the rig runs).
     """
     data = train.nonlinear
     rail = track.rail_profile
     try:
         table = _table(data.wheel_profile, rail, float(track.gauge), float(train.contact.r0),
-                       float(data.flange_back), track.rail_inclination, float(data.u_max))
+                       float(data.flange_back), track.rail_inclination, float(data.u_max),
+                       float(jump_smoothing))
     except InputError:
         raise
     except Exception as exc:   # profile files that cannot be read or placed

@@ -89,7 +89,7 @@ import numba
 from numba.core import types
 from numba.experimental import structref
 
-from ..contact.creep import creep_forces_by_id_with_coefficients
+from ..contact.creep import creep_forces_by_id_with_coefficients, saturate_johnson_vermeulen
 from ..contact.creepage import contact_creepages_nb
 from ..contact.hertz import hertz_contact_nb
 from ..contact.kalker import kalker_coefficients_nb
@@ -177,7 +177,14 @@ LAYOUT = (
     ("perm", "permuted order of q for the mass solve"),
     ("iperm", "inverse of perm"),
     # physics constants
-    ("speed", "V [m/s]"),
+    ("speed", "V0: speed at t = 0 [m/s]"),
+    ("acceleration", "dV/dt of the speed ramp V(t) = max(V0 + a t, V_min) [m/s²]"),
+    ("speed_min", "V_min, the floor of the speed ramp [m/s]"),
+    ("body_fz", "dead vertical load on each body beyond its weight (+ up) [N]"),
+    ("normal_passes", ("passes of the normal forces per call: 1 without the accelerations, "
+                       "2 with those of the first pass in the multipliers (the rig)")),
+    ("joly_saturation", ("Joly contact: 1 saturates the linear Kalker forces at μN "
+                         "(Johnson–Vermeulen) for creep laws 2 and 3, 0 keeps them linear")),
     ("gravity", "g [m/s²]"),
     ("mode", "contact model: 0 table, 1 Joly"),
     ("creep_law", "creep law number (raildyn.contact.creep LAW_IDS; 0 none)"),
@@ -266,10 +273,11 @@ def kernel_struct(data: KernelData) -> KernelStruct:
 
 
 @numba.njit(cache=True)
-def _wheel_creep(N, wk, o, mode, law, shear, mu, corr, f11, f22, f23, f33, solid):
+def _wheel_creep(N, wk, o, mode, law, shear, mu, corr, f11, f22, f23, f33, solid, jsat):
     """Creep forces (X, T, M) and Hertz semi-axes (a, b) of one wheel at normal force N (the
     Talgo kernel's ``_wheel_creep`` with named arguments): ``wk[o:o + 12]`` the wheel's
-    geometry and creepages, ``wk[24 + 4 o / 12:][:4]`` Kalker's C11 … C33."""
+    geometry and creepages, ``wk[24 + 4 o / 12:][:4]`` Kalker's C11 … C33. ``jsat`` 1: Joly's
+    forces saturated (:func:`_joly_saturated`)."""
     xi = wk[o + 6]
     eta = wk[o + 7]
     sp = wk[o + 8]
@@ -283,19 +291,59 @@ def _wheel_creep(N, wk, o, mode, law, shear, mu, corr, f11, f22, f23, f33, solid
                                                        shear, mu, corr, solid == 0)
         return X, T, M, ha, hb
     on = 1.0 if law != 0 else 0.0
+    if jsat == 1 and (law == 2 or law == 3):
+        return _joly_saturated(law, xi, eta, sp, N, f11, f22, f23, f33, mu, solid)
     X = -on * f11 * xi if solid == 1 else 0.0
     T = on * (-f22 * eta - f23 * sp)
     M = on * (f23 * eta - f33 * sp)
     return X, T, M, 0.0, 0.0
 
 
+@numba.njit(cache=True)
+def _joly_saturated(law, xi, eta, sp, N, f11, f22, f23, f33, mu, solid):
+    """Joly contact with the linear Kalker forces saturated at μN by the Johnson–Vermeulen
+    curve |F| = μN (1 − (1 − β)³), β = |F_lin| / (3 μN) (:func:`raildyn.contact.creep.
+    saturate_johnson_vermeulen` with a b G = 1, so that the creepage-force product is the
+    linear force itself): law 2 (Johnson–Vermeulen) saturates the longitudinal and the
+    lateral creepage forces and adds the spin's f23 term unsaturated, law 3
+    (Shen–Hedrick–Elkins) saturates the lateral force with its spin term. No force without
+    contact (N ≤ 0)."""
+    if N <= 0.0:
+        return 0.0, 0.0, 0.0, 0.0, 0.0
+    ex = f11 * xi if solid == 1 else 0.0
+    ty = f22 * eta + f23 * sp if law == 3 else f22 * eta
+    sx, sy = saturate_johnson_vermeulen(ex, ty, N, 1.0, 1.0, 1.0, mu)
+    if law == 2:
+        sy -= f23 * sp
+    return sx, sy, f23 * eta - f33 * sp, 0.0, 0.0
+
+
+@numba.njit(cache=True, inline="always")
+def _speed(D, t):
+    """(V(t), distance run since t = 0) of the speed ramp V(t) = max(V0 + a t, V_min)
+    [m/s, m] (a = 0: a constant speed)."""
+    V0 = D.speed
+    a = D.acceleration
+    if a == 0.0:
+        return V0, V0 * t
+    V = V0 + a * t
+    vmin = D.speed_min
+    if V >= vmin:
+        return V, (V0 + 0.5 * a * t) * t
+    # the ramp reached V_min at t1 = (V_min − V0) / a and stays there
+    t1 = (vmin - V0) / a
+    if t1 < 0.0:
+        t1 = 0.0
+    return vmin, (V0 + 0.5 * a * t1) * t1 + vmin * (t - t1)
+
+
 @numba.njit(cache=True, inline="always")
 def _frames(t, D, static):
     """Frame angles at every frame point and the δ of every frame pair (module docstring)."""
-    V = D.speed
+    V, dist = _speed(D, t)
     ps = D.w_ps
     for p in range(ps.shape[0]):
-        ps[p] = D.s_rear + D.pt_x[p] + V * t
+        ps[p] = D.s_rear + D.pt_x[p] + dist
     ang = D.w_ang
     angles_by_distance_into(ps, D.trk_s_start, D.trk_kappa0, D.trk_dkappa, D.trk_cross0,
                             D.trk_dcross, D.trk_heading0, D.trk_contact_distance, ang)
@@ -347,7 +395,7 @@ def _forces(t, x, D, static, want_diag, xdot):
     """Generalised forces Q (``D.w_Q``) and internal-state rates (``w_sdot``) at (t, x);
     returns the number of wheels with a negative normal force. ``want_diag`` 1 fills the
     diagnostics, −1 also uses the accelerations in ``xdot`` for the normal forces."""
-    V = D.speed
+    V = _speed(D, t)[0]
     g = D.gravity
     nq = D.nq
     nb = D.nb
@@ -480,7 +528,7 @@ def _forces(t, x, D, static, want_diag, xdot):
         if dof[0] >= 0:
             F[dof[0]] += m * (sy - w_boffdd[dof[0]])
         if dof[1] >= 0:
-            F[dof[1]] += m * (sz - w_boffdd[dof[1]])
+            F[dof[1]] += m * (sz - w_boffdd[dof[1]]) + D.body_fz[bi]
         if dof[2] >= 0:
             F[dof[2]] -= Ix * (V * V * ang[5, p] + w_boffdd[dof[2]])
         if dof[3] >= 0:
@@ -539,7 +587,7 @@ def _forces(t, x, D, static, want_diag, xdot):
 def _contact_forces(t, D, c, want_diag, xdot, static):
     """Contact body c: the generalised forces of its eliminated z, φ and of the wheel–rail
     forces (the Talgo kernel's per-rodal contact code, module docstring)."""
-    V = D.speed
+    V = _speed(D, t)[0]
     g = D.gravity
     bi = D.ct_body[c]
     dof = D.body_dof[bi]
@@ -622,7 +670,8 @@ def _contact_forces(t, D, c, want_diag, xdot, static):
         wk[o + 7] = eta
         wk[o + 8] = sp
     # normal forces: Newton on (N_L, N_R) as the Talgo kernel (nonlinear._forces)
-    cp = (D.mode, D.creep_law, D.shear, D.mu, D.correction, D.f11, D.f22, D.f23, D.f33, solid)
+    cp = (D.mode, D.creep_law, D.shear, D.mu, D.correction, D.f11, D.f22, D.f23, D.f33, solid,
+          D.joly_saturation)
     a11 = wk[3]
     a12 = wk[15]
     a21 = wk[5] * wk[3] - wk[1] * wk[4]
@@ -656,7 +705,8 @@ def _contact_forces(t, D, c, want_diag, xdot, static):
         XR, TR, MR, haR, hbR = _wheel_creep(NR, wk, 12, *cp)
         f1 = a11 * NL + a12 * NR + wk[4] * TL + wk[16] * TR - Rw
         f2 = a21 * NL + a22 * NR + l1 * TL + l2 * TR - Rt
-        if D.mode == 1 or D.creep_law == 0:
+        if (D.mode == 1 and not (D.joly_saturation == 1 and D.creep_law in (2, 3))) \
+                or D.creep_law == 0:
             if it == 1:
                 settled = True
                 break
@@ -799,6 +849,12 @@ def rhs(t, x, D, xdot, want_diag, static):
     for i in range(D.nq):
         xdot[D.pos_q[i]] = D.w_v[i]
         xdot[D.pos_v[D.perm[i]]] = D.w_acc[i]
+    if D.normal_passes > 1:
+        # second pass: the normal forces with the first pass's accelerations
+        nlift = _forces(t, x, D, False, -1, xdot)
+        _accelerations(D)
+        for i in range(D.nq):
+            xdot[D.pos_v[D.perm[i]]] = D.w_acc[i]
     for i in range(D.ns):
         xdot[D.pos_s[i]] = D.w_sdot[i]
     return nlift

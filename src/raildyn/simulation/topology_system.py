@@ -318,8 +318,10 @@ def _mass_band(red, Tp, body_list, ct_names):
 
 
 def _solid_flags(desc, bodies, ct_names, solid):
-    """Per contact body: solid axle (given, or the description's running gears, or
-    ``body.kind == "wheelset"``)."""
+    """Per contact body: solid axle (given, or the rig's ``wheels``, or the description's
+    running gears, or ``body.kind == "wheelset"``)."""
+    if solid is None and getattr(desc, "wheels", None) in ("solid", "independent"):
+        solid = tuple(desc.wheels == "solid" for _ in ct_names)      # a rig's wheelset
     if solid is None:
         gears = getattr(desc, "running_gears", None)
         stations = [bodies[n].station for n in ct_names]
@@ -359,7 +361,7 @@ class TopologySystem:
         Built from a topology (``model.reduction`` not None).
     track : Track
     speed : float
-        V [m/s].
+        V [m/s] (at t = 0 with a speed ramp).
     contact : {"table", "joly"}
         Tabulated rigid contact of the wheel and rail profiles with Hertz and a creep law, or
         Joly's geometry with Kalker's linear law (the linear model's contact).
@@ -386,6 +388,28 @@ class TopologySystem:
         reach of the forces in the state ordered along the train (the coupling through M⁻¹
         beyond it decays; twice that band costs 20 % more on the 13-car set between power
         cars for the same steps), at most n_states − 1 (the whole matrix).
+    acceleration : float
+        dV/dt [m/s²] of a speed ramp V(t) = max(V0 + a t, V_min) (0: constant speed; the rig's
+        deceleration runs). The speed enters the creepages, the wheels' spin, the frame loads
+        and the stations' distance s = s0 + ∫V dt; the longitudinal inertia of the ramp is
+        not modelled (no longitudinal degree of freedom: the rig's rollers impose V).
+    speed_min : float
+        V_min [m/s] of the ramp.
+    joly_saturation : bool
+        ``contact="joly"`` with the creep laws ``johnson-vermeulen`` and
+        ``shen-hedrick-elkins``: saturate the linear Kalker forces at μN (the rig's Joly
+        contact); default False, the Talgo kernel's Joly contact (linear whatever the law).
+    normal_passes : {1, 2}
+        2: the normal forces of each call take the accelerations of a first pass (the rig's
+        convention; twice the cost); 1 (default): without them, as the Talgo kernel.
+    jump_smoothing : float
+        Width [m] over which the contact table's jumps are spread (default 0.1 mm, the
+        trains' runs; 0: the rigid table, as the rig runs).
+
+    A rig model (``model.is_rig``) carries its description's axle load W on its wheelset
+    (``model.axle_loads``, weight included): the kernel adds W − m g as a dead vertical load
+    on the wheelset (field ``body_fz``), so that the normal forces carry W and the
+    gravitational stiffness is −W ∂w/∂u, as the linear rig model's.
 
     Notes
     -----
@@ -397,7 +421,8 @@ class TopologySystem:
 
     def __init__(self, model, track, speed, *, contact="table", creep_law=None,
                  nonlinear=None, rear_position=0.0, solid=None, irregularities=None,
-                 jacobian_band=None, linear_contact=None, gravity=None):
+                 jacobian_band=None, linear_contact=None, gravity=None, acceleration=0.0,
+                 speed_min=0.5, joly_saturation=False, normal_passes=1, jump_smoothing=1e-4):
         from .system import CONTACT_MODELS, _law, contact_table_for, kernel_table
         red = getattr(model, "reduction", None)
         if red is None:
@@ -411,6 +436,15 @@ class TopologySystem:
                              f"{', '.join(CONTACT_MODELS)}")
         if not (isinstance(speed, (int, float)) and math.isfinite(speed) and speed > 0):
             raise InputError("speed", f"got {speed!r}; expected a speed > 0 m/s")
+        if isinstance(acceleration, bool) or not isinstance(acceleration, (int, float)) or \
+                not math.isfinite(acceleration):
+            raise InputError("acceleration", f"got {acceleration!r}; expected a number in "
+                             "m/s^2")
+        if not (isinstance(speed_min, (int, float)) and 0 < speed_min <= speed):
+            raise InputError("speed_min", f"got {speed_min!r}; expected 0 < speed_min <= "
+                             f"speed ({speed:g} m/s)")
+        if normal_passes not in (1, 2):
+            raise InputError("normal_passes", f"got {normal_passes!r}; expected 1 or 2")
         desc = model.description
         pert = getattr(track, "perturbation", None)
         if pert is not None and pert.kind == "kink":
@@ -498,7 +532,7 @@ class TopologySystem:
         tab_x0, tab_dx, tab_c = 0.0, 1.0, np.zeros((4, 1, 19))
         spin_radius = con.r0
         if contact == "table":
-            self.table = contact_table_for(_TableSource(nlp, con), track)
+            self.table = contact_table_for(_TableSource(nlp, con), track, jump_smoothing)
             tab_x0, tab_dx, tab_c = kernel_table(self.table)
             spin_radius = float(0.5 * (self.table(0.0, "rolling_radius_left")
                                        + self.table(0.0, "rolling_radius_right")))
@@ -559,6 +593,13 @@ class TopologySystem:
         typ[pos_v] = 1e-2                       # [m/s, rad/s]
         max_local = max([el_row[i + 1] - el_row[i] for i in range(n_el)] + [1])
         E_young = nlp.young_modulus
+        body_fz = np.zeros(len(body_list))
+        if getattr(model, "is_rig", False):
+            names = [b.name for b in body_list]
+            for name in ct_names:
+                bod = bodies[name]
+                W = float(model.axle_loads[bod.station])
+                body_fz[names.index(name)] = -(W - bod.mass * float(gravity))
         f = dict(
             nq=nq, nb=nb, ns=ns, n_ct=n_ct, n_el=n_el, pos_q=pos_q, pos_v=pos_v, pos_s=pos_s,
             t_ptr=t_ptr, t_idx=t_idx, t_val=t_val, g_ptr=g_ptr, g_idx=g_idx,
@@ -588,7 +629,9 @@ class TopologySystem:
             l_ptr=l_ptr, l_idx=l_idx, l_val=l_val, l_pair=l_pair, l_dof=l_dof, l_d0=l_d0,
             x_ptr=x_ptr, x_idx=x_idx, x_val=x_val,
             mband0=mband, bw=bw, perm=perm, iperm=iperm,
-            speed=self.speed, gravity=float(gravity),
+            speed=self.speed, acceleration=float(acceleration), speed_min=float(speed_min),
+            body_fz=body_fz, normal_passes=int(normal_passes),
+            joly_saturation=int(bool(joly_saturation)), gravity=float(gravity),
             mode=0 if contact == "table" else 1, creep_law=int(self.law),
             r0=float(con.r0), e0=float(con.e0),
             estar=float(E_young / (2.0 * (1.0 - nlp.poisson_ratio ** 2))),
