@@ -1,44 +1,35 @@
-"""Nonlinear model of the wheelset test rig: one wheelset held by springs to a fixed frame.
+"""Nonlinear model of the wheelset test rig on the topology kernel.
 
 The classical validation case of wheelset hunting (Wickens; thesis eq. 3.5, §3.5.1.1, fig.
-3.21–3.23) run in the time domain. It is the rig of :func:`raildyn.model.assembly.assemble`
-(same coordinates q = [u, ψ], same bodies and springs) with nonlinear laws plugged in, the
-same way as the train kernel :mod:`raildyn.simulation.nonlinear` treats one rodal:
+3.21–3.23) run in the time domain: the rig's topology (:mod:`raildyn.model.builders.rig`: one
+wheelset or single-axle running gear, its roll and vertical from the rigid contact, a
+``frame_restraint`` lateral and yaw spring–damper to the fixed frame; the model of
+``raildyn.assemble(rig)``) on the one compiled kernel of every vehicle,
+:mod:`raildyn.simulation.topology_kernel` (:class:`~raildyn.simulation.topology_system.
+TopologySystem`, whose docstrings state the laws). :class:`RigSystem` is a thin adapter that
+keeps the rig's interface (state x = [u, ψ, u̇, ψ̇] [m, rad, m/s, rad/s], a speed per call)
+and sets the kernel's rig options:
 
-* **rigid contact constraint functions** w = Γw(u), θ = Γθ(u) and per wheel the contact angle
-  γ, rolling radius r, contact-point distance e and the Hertz curvatures, from a contact table
-  (:func:`raildyn.contact.geometry.compute_contact_table`, default S1002 on UIC60 1:40, gauge
-  1.435 m, the rig's r0; Akima splines with first and second derivatives), or Joly's analytic
-  geometry (eq. 3.4): w = ½ w_uu u² + ½ w_ψψ ψ², θ = κ u, γ = γ0 ± (dγ/du) u, r = r0 ± γe u.
-* **mass** on u: m (1 + Γw′²) + I_x Γθ′² with its velocity term (m Γw′Γw″ + I_x Γθ′Γθ″) u̇²
-  (Lagrange's equations of T = ½ m (u̇² + ẇ²) + ½ I_x θ̇² + ½ I_z ψ̇²); I_z on ψ.
-* **axle load** W (the rig's ``axle_load``, a dead vertical load on the axle, weight included):
-  generalised forces −W ∂w/∂u, −W ∂w/∂ψ (gravitational stiffness).
-* **normal forces** N_L, N_R from the vertical and roll rows of the eliminated w, θ (the
-  multipliers of eq. 5.19, 2 × 2 system per step, iterated with the tangential forces which
-  depend on N, and with the acceleration ü of the previous pass):
-  Σ F_z = W + m ẅ, Σ M_x = I_x θ̈ − (gyroscopic couple).
-* **tangential forces**: creepages from the contact-point velocities
-  (:func:`raildyn.contact.creepage.contact_creepages_nb`, with the roll Γθ(u)); a solid axle
-  turns both wheels at the same spin Ω = V/r_c (r_c the rolling radius of the centred wheelset,
-  so ξx = 1 − r/r_c − e ψ̇/V ≠ 0), independent wheels at Ω = V/r each (X = 0); Hertz ellipse
-  from N and the curvatures (:func:`raildyn.contact.hertz.hertz_contact_nb`); forces from a creep
-  law of :mod:`raildyn.contact.creep` by name (Shen–Hedrick–Elkins default, Kalker's
-  coefficients from the ellipse, correction 0.7). The generalised forces are the virtual work of
-  X, T, M along the slip velocities.
-  With Joly's geometry the tangential forces use the Kalker coefficients f11…f33 of the rig's
-  ``[contact]`` table (those of the linear model): ``kalker-linear`` is exactly the linear law
-  and ``shen-hedrick-elkins`` / ``johnson-vermeulen`` saturate the same forces with the
-  Johnson–Vermeulen curve at μN (|F| = μN (1 − (1 − β)³), β = |F_lin|/(3 μN)).
-* **gyroscopic couple** of the spinning wheels, I_y (V/r0)(ψ̇ on roll, −θ̇ on yaw), as the
-  linear model's body element.
-* **springs and dampers** k_y, c_y on u and k_ψ, c_ψ on ψ to the fixed frame.
-* **speed** V(t) = V0 + a t (a = 0 for a fixed speed, a < 0 for the deceleration ramp of the
-  nonlinear critical speed, GENSYS style); the wheel spin follows V(t) (no longitudinal
-  dynamics: the rig's rollers impose the speed).
+* **contact** ``"table"``: the rigid contact table of the wheel and rail profiles (default
+  S1002 on UIC60 1:40, gauge 1.435 m, the rig's r0; without the trains' smoothing of the
+  contact jumps), Hertz and a creep law by name; ``"joly"``: Joly's geometry (eq. 3.4) with
+  the Kalker coefficients of the rig's ``[contact]`` table: ``kalker-linear`` is exactly the
+  linear law and ``johnson-vermeulen`` / ``shen-hedrick-elkins`` saturate the same forces with
+  the Johnson–Vermeulen curve at μN (kernel option ``joly_saturation``).
+* **axle load** W (the rig's ``axle_load``, a dead vertical load on the axle, weight
+  included): the normal forces carry W and the gravitational stiffness is −W ∂w/∂u (the
+  kernel's ``body_fz`` of a rig model).
+* **normal forces** with the accelerations of a first pass in the multipliers (kernel option
+  ``normal_passes = 2``), as the rig always ran.
+* **solid axle** (spin V/r_c, longitudinal creep) or **independent wheels** (``rig.wheels``).
+* **speed** V(t) = max(V0 + a t, 0.5 m/s) (a = 0 a fixed speed, a < 0 the deceleration ramp
+  of the nonlinear critical speed, GENSYS style; kernel fields ``speed``, ``acceleration``,
+  ``speed_min``); the wheel spin follows V(t) (no longitudinal dynamics: the rig's rollers
+  impose the speed).
 
-With Joly's geometry and ``kalker-linear`` the Jacobian of this right-hand side at rest equals
-the linear rig model's state matrix A(V) (tested). State x = [u, ψ, u̇, ψ̇] [m, rad, m/s, rad/s].
+The rig runs on a straight track (the rollers), which the adapter builds. With Joly's
+geometry and ``kalker-linear`` the Jacobian of this right-hand side at rest equals the linear
+rig model's state matrix A(V) (tested).
 """
 
 from __future__ import annotations
@@ -46,17 +37,13 @@ from __future__ import annotations
 import math
 import time as _time
 from dataclasses import dataclass, field
-from functools import lru_cache
 
-import numba
 import numpy as np
 
-from ..contact.creep import LAW_IDS, creep_forces_by_id
-from ..contact.creep import saturate_johnson_vermeulen as _saturate_jv
-from ..contact.creepage import contact_creepages_nb
-from ..contact.hertz import hertz_contact_nb
+from ..contact.creep import LAW_IDS
 from ..errors import InputError
-from ..spec.train import Rig
+from ..spec.train import NonlinearData, Rig
+from . import topology_kernel as tk
 
 __all__ = ["RigSystem", "RigRun", "simulate_rig", "RIG_CONTACT_MODELS", "RIG_LAW_IDS",
            "DIAG_RIG_WHEEL"]
@@ -66,245 +53,14 @@ RIG_CONTACT_MODELS = ("table", "joly")
 ``joly``: Joly's geometry and the rig's linear Kalker coefficients (saturated or not)."""
 
 RIG_LAW_IDS = LAW_IDS
-"""Creep laws the rig kernel calls by number. With ``contact="joly"`` only ``none``,
+"""Creep laws the rig runs by name. With ``contact="joly"`` only ``none``,
 ``kalker-linear``, ``johnson-vermeulen`` and ``shen-hedrick-elkins`` apply."""
 
 #: Per-wheel diagnostics (wheel 0 left, 1 right): normal force, vertical force on the rail,
 #: lateral force on the rail (+ towards the field side), contact angle, creepages, forces.
 DIAG_RIG_WHEEL = ("N", "Q", "Y", "contact_angle", "xi", "eta", "spin", "X", "T", "M")
-
-# columns of the smoothed contact table (raildyn.contact.geometry.SMOOTHED order)
-_W, _TH, _GL, _RL, _EL, _CXL, _CYL = 0, 1, 3, 5, 7, 13, 15
-
-# fp slots
-_FP = ("v0", "acc", "v_min", "m", "Ix", "Iz", "Iy", "W", "ky", "cy", "kpsi", "cpsi", "r0",
-       "e0", "gamma0", "kappa", "w_uu", "w_pp", "gamma_slope", "conicity", "f11", "f22", "f23",
-       "f33", "Estar", "G", "nu", "mu", "corr", "r_centre")
-_F = {k: i for i, k in enumerate(_FP)}
-
-
-@numba.njit(cache=True)
-def _ppoly(x0, dx, coeffs, u, val, der, der2):
-    """Values and first two derivatives of the uniform-grid piecewise cubics at u (clamped)."""
-    n = coeffs.shape[1]
-    k = int(math.floor((u - x0) / dx))
-    if k < 0:
-        k = 0
-    elif k > n - 1:
-        k = n - 1
-    t = u - (x0 + k * dx)
-    for j in range(coeffs.shape[2]):
-        c0 = coeffs[0, k, j]
-        c1 = coeffs[1, k, j]
-        c2 = coeffs[2, k, j]
-        c3 = coeffs[3, k, j]
-        val[j] = ((c0 * t + c1) * t + c2) * t + c3
-        der[j] = (3.0 * c0 * t + 2.0 * c1) * t + c2
-        der2[j] = 6.0 * c0 * t + 2.0 * c1
-
-
-@numba.njit(cache=True)
-def _joly_forces(law, xi, eta, spin, n, f11, f22, f23, f33, mu, indep):
-    """Linear Kalker forces with the given coefficients, saturated (law 2, 3) at μN."""
-    if law == 0:
-        return 0.0, 0.0, 0.0
-    x = 0.0 if indep else -f11 * xi
-    m = f23 * eta - f33 * spin
-    if law == 1:
-        return x, -f22 * eta - f23 * spin, m
-    ty = f22 * eta + f23 * spin if law == 3 else f22 * eta
-    # _saturate_jv(ex, ey, N, a, b, G, mu) with a b G = 1: e is the linear force itself
-    sx, sy = _saturate_jv(0.0 if indep else f11 * xi, ty, n, 1.0, 1.0, 1.0, mu)
-    if law == 2:
-        sy -= f23 * spin
-    return sx, sy, m
-
-
-@numba.njit(cache=True)
-def rig_rhs(t, x, fp, mode, law, solid, tab_x0, tab_dx, tab_c, xdot, diag, want_diag):
-    """dx/dt of the rig (module docstring); fills ``xdot`` and, if ``want_diag``, ``diag``
-    (2, len(DIAG_RIG_WHEEL)). Returns the number of wheels with N < 0 (lift-off)."""
-    V = fp[0] + fp[1] * t
-    if V < fp[2]:
-        V = fp[2]
-    m = fp[3]
-    Ix = fp[4]
-    Iz = fp[5]
-    Iy = fp[6]
-    W = fp[7]
-    r0 = fp[12]
-    e0 = fp[13]
-    mu = fp[27]
-    indep = solid == 0
-    u = x[0]
-    psi = x[1]
-    ud = x[2]
-    psid = x[3]
-    gval = np.empty(17)
-    gder = np.empty(17)
-    gde2 = np.empty(17)
-    if mode == 0:
-        _ppoly(tab_x0, tab_dx, tab_c, u, gval, gder, gde2)
-        w1 = gder[_W]
-        w2 = gde2[_W]
-        th = gval[_TH]
-        th1 = gder[_TH]
-        th2 = gde2[_TH]
-        wpsi = 0.0
-    else:
-        w1 = fp[16] * u
-        w2 = fp[16]
-        th = fp[15] * u
-        th1 = fp[15]
-        th2 = 0.0
-        wpsi = fp[17] * psi
-    thd = th1 * ud
-    wd = w1 * ud + wpsi * psid
-    spin_rate = V / r0
-    tth = Iy * spin_rate * psid           # gyroscopic couple on roll
-    muu = m * (1.0 + w1 * w1) + Ix * th1 * th1
-    Qu0 = -W * w1 - (m * w1 * w2 + Ix * th1 * th2) * ud * ud + th1 * tth \
-        - fp[8] * u - fp[9] * ud
-    Qp0 = -W * wpsi - Iy * spin_rate * thd - fp[10] * psi - fp[11] * psid
-    udd = 0.0
-    nlift = 0
-    qu = 0.0
-    qp = 0.0
-    for outer in range(2):
-        Rw = W + m * (w2 * ud * ud + w1 * udd)
-        Rt = Ix * (th2 * ud * ud + th1 * udd) - tth
-        NL = 0.0
-        NR = 0.0
-        TL = 0.0
-        TR = 0.0
-        XL = 0.0
-        XR = 0.0
-        ML = 0.0
-        MR = 0.0
-        for it in range(3):
-            a11 = 0.0
-            a12 = 0.0
-            a21 = 0.0
-            a22 = 0.0
-            r1 = Rw
-            r2 = Rt
-            for wi in range(2):
-                side = 1.0 if wi == 0 else -1.0
-                if mode == 0:
-                    gam = gval[_GL + wi]
-                    rr = gval[_RL + wi]
-                    ee = gval[_EL + wi]
-                else:
-                    gam = fp[14] + side * fp[18] * u
-                    rr = r0 + side * fp[19] * u
-                    ee = e0
-                gs = side * gam
-                cg = math.cos(gs)
-                sg = math.sin(gs)
-                yc = side * ee
-                Tw = TL if wi == 0 else TR
-                r1 -= Tw * sg
-                r2 -= Tw * (yc * sg + rr * cg)
-                if wi == 0:
-                    a11 = cg
-                    a21 = yc * cg - rr * sg
-                else:
-                    a12 = cg
-                    a22 = yc * cg - rr * sg
-            det = a11 * a22 - a12 * a21
-            NL = (r1 * a22 - a12 * r2) / det
-            NR = (a11 * r2 - a21 * r1) / det
-            if it == 2:
-                break
-            for wi in range(2):
-                side = 1.0 if wi == 0 else -1.0
-                Nw = NL if wi == 0 else NR
-                if mode == 0:
-                    gam = gval[_GL + wi]
-                    rr = gval[_RL + wi]
-                    ee = gval[_EL + wi]
-                    omega = V / fp[29] if solid == 1 else V / rr
-                    xi, eta, sp = contact_creepages_nb(V, ud, psi, psid, thd, gam, rr, ee,
-                                                       side, omega, wd, th)
-                    cy = gval[_CYL + wi]
-                    if cy < 1e-4:
-                        cy = 1e-4
-                    ha, hb, p0, dlt = hertz_contact_nb(Nw, 0.5 * gval[_CXL + wi], 0.5 * cy,
-                                                       fp[24])
-                    Xw, Tw, Mw = creep_forces_by_id(law, xi, eta, sp, Nw, ha, hb, fp[25], fp[26], mu,
-                                             fp[28], indep)
-                else:
-                    gam = fp[14] + side * fp[18] * u
-                    eta = (ud + r0 * thd) / V - psi
-                    sp = psid / V - side * gam / r0
-                    xi = -side * (fp[19] * u / r0 + e0 * psid / V)
-                    Xw, Tw, Mw = _joly_forces(law, xi, eta, sp, Nw, fp[20], fp[21], fp[22],
-                                              fp[23], mu, indep)
-                if Nw <= 0.0:
-                    Xw = 0.0
-                    Tw = 0.0
-                    Mw = 0.0
-                if wi == 0:
-                    TL = Tw
-                    XL = Xw
-                    ML = Mw
-                else:
-                    TR = Tw
-                    XR = Xw
-                    MR = Mw
-                if want_diag and outer == 1 and it == 1:
-                    diag[wi, 4] = xi
-                    diag[wi, 5] = eta
-                    diag[wi, 6] = sp
-        qu = 0.0
-        qp = 0.0
-        nlift = 0
-        for wi in range(2):
-            side = 1.0 if wi == 0 else -1.0
-            Xw = XL if wi == 0 else XR
-            Tw = TL if wi == 0 else TR
-            Mw = ML if wi == 0 else MR
-            Nw = NL if wi == 0 else NR
-            if Nw < 0.0:
-                nlift += 1
-            if mode == 0:
-                gam = gval[_GL + wi]
-                rr = gval[_RL + wi]
-                ee = gval[_EL + wi]
-                gs = side * gam
-                cg = math.cos(gs)
-                sg = math.sin(gs)
-                yc = side * ee
-                qu += Tw * (cg * (1.0 + rr * th1) + sg * (w1 + yc * th1))
-                qp += -yc * Xw + Mw * cg
-            else:
-                gam = fp[14] + side * fp[18] * u
-                gs = side * gam
-                cg = math.cos(gs)
-                sg = math.sin(gs)
-                qu += Tw
-                qp += -side * e0 * Xw + Mw
-            if want_diag and outer == 1:
-                diag[wi, 0] = Nw
-                diag[wi, 1] = Nw * cg + Tw * sg
-                diag[wi, 2] = -side * (-Nw * sg + Tw * cg)
-                diag[wi, 3] = gam
-                diag[wi, 7] = Xw
-                diag[wi, 8] = Tw
-                diag[wi, 9] = Mw
-        udd = (Qu0 + qu) / muu
-    xdot[0] = ud
-    xdot[1] = psid
-    xdot[2] = udd
-    xdot[3] = (Qp0 + qp) / Iz
-    return nlift
-
-
-@lru_cache(maxsize=8)
-def _table(wheel, rail, gauge, r0, flange_back, inclination, u_max):
-    from ..contact.geometry import compute_contact_table
-    return compute_contact_table(wheel, rail, gauge=gauge, r0_left=r0, flange_back=flange_back,
-                                 inclination=inclination, u_max=u_max)
+_DIAG_COLS = np.array([tk.DIAG_WHEEL.index(c) for c in DIAG_RIG_WHEEL])
+_V_MIN = 0.5
 
 
 def _law_id(creep_law, contact):
@@ -354,7 +110,9 @@ class RigSystem:
         ``kalker_correction`` [-]: Hertz and Kalker data (table contact).
 
     The rig description has no ``[nonlinear]`` table, so these are arguments with the values of
-    the train's ``[nonlinear]`` defaults.
+    the train's ``[nonlinear]`` defaults. ``system`` is the
+    :class:`~raildyn.simulation.topology_system.TopologySystem` of the rig (at 1 m/s; each
+    call takes its speed from the kernel data of :meth:`with_speed`).
     """
 
     rig: Rig
@@ -371,7 +129,7 @@ class RigSystem:
     shear_modulus: float = 8.0e10
     poisson_ratio: float = 0.28
     kalker_correction: float = 0.7
-    arrays: dict = field(default_factory=dict, repr=False)
+    system: object = field(default=None, repr=False)
 
     def __post_init__(self):
         rig = self.rig
@@ -383,45 +141,36 @@ class RigSystem:
                              f"{', '.join(RIG_CONTACT_MODELS)}")
         self.creep_law_name, self.law = _law_id(self.creep_law, self.contact)
         _positive("friction", self.friction)
-        from ..contact.linear import joly_geometry
-        c = rig.contact
-        geo = joly_geometry(c.gamma0, c.e0, c.r0, c.rho_wheel, c.rho_rail)
-        self.geometry = geo
-        fp = np.zeros(len(_FP))
-        vals = dict(m=rig.mass, Ix=rig.roll_inertia, Iz=rig.yaw_inertia, Iy=rig.spin_inertia,
-                    W=rig.axle_load, ky=rig.lateral_stiffness, cy=rig.lateral_damping,
-                    kpsi=rig.yaw_stiffness, cpsi=rig.yaw_damping, r0=c.r0, e0=c.e0,
-                    gamma0=c.gamma0, kappa=geo.roll_slope, w_uu=geo.w_uu, w_pp=geo.w_psipsi,
-                    gamma_slope=geo.gamma_slope, conicity=geo.equivalent_conicity,
-                    f11=c.f11, f22=c.f22, f23=c.f23, f33=c.f33,
-                    Estar=self.young_modulus / (2.0 * (1.0 - self.poisson_ratio ** 2)),
-                    G=self.shear_modulus, nu=self.poisson_ratio, mu=self.friction,
-                    corr=self.kalker_correction, r_centre=c.r0, v_min=0.5)
-        for k, v in vals.items():
-            fp[_F[k]] = v
-        self.table = None
-        tab = (0.0, 1.0, np.zeros((4, 1, 17)))
-        if self.contact == "table":
-            try:
-                self.table = _table(self.wheel_profile, self.rail_profile, float(self.gauge),
-                                    float(c.r0), float(self.flange_back), self.inclination,
-                                    float(self.u_max))
-            except InputError:
-                raise
-            except Exception as exc:
-                raise InputError("wheel_profile", f"cannot build the contact table of "
-                                 f"{self.wheel_profile!r} on {self.rail_profile!r}: {exc}") from None
-            x0, dx, coeffs, _ = self.table.kernel_arrays()
-            tab = (x0, dx, np.ascontiguousarray(coeffs))
-            d = self.table.data
-            i0 = int(np.argmin(np.abs(self.table.u)))
-            fp[_F["r_centre"]] = 0.5 * (d["rolling_radius_left"][i0]
-                                        + d["rolling_radius_right"][i0])
-        self.fp = fp
-        self.solid = int(rig.wheels == "solid")
-        self.mode = 0 if self.contact == "table" else 1
-        self.tab = tab
-        self._diag = np.zeros((2, len(DIAG_RIG_WHEEL)))
+        from ..model.assembly import assemble
+        from ..track.spec import parse_track
+        from .topology_system import TopologySystem
+        model = assemble(rig)
+        self.geometry = model.geometry
+        nlp = NonlinearData(wheel_profile=self.wheel_profile, flange_back=self.flange_back,
+                            young_modulus=self.young_modulus,
+                            shear_modulus=self.shear_modulus,
+                            poisson_ratio=self.poisson_ratio,
+                            kalker_correction=self.kalker_correction, friction=self.friction,
+                            creep_law=self.creep_law_name, u_max=self.u_max)
+        rollers = parse_track({"name": "rig rollers", "gauge": float(self.gauge),
+                               "rails": {"profile": self.rail_profile,
+                                         "inclination": self.inclination},
+                               "segments": [{"type": "straight", "length": 100.0}]})
+        try:
+            self.system = TopologySystem(model, rollers, 1.0, contact=self.contact,
+                                         creep_law=self.creep_law_name, nonlinear=nlp,
+                                         speed_min=_V_MIN, joly_saturation=True,
+                                         normal_passes=2, jump_smoothing=0.0)
+        except InputError as exc:
+            if exc.path.startswith("nonlinear.wheel_profile"):
+                raise InputError("wheel_profile", exc.message) from None
+            raise
+        self.table = self.system.table
+        s = self.system
+        # the rig's state [u, ψ, u̇, ψ̇] in the kernel's state order and back
+        self._to_kernel = np.concatenate([s.arrays["pos_q"], s.arrays["pos_v"]])
+        self._from_kernel = np.argsort(self._to_kernel)
+        self._kd = tk.kernel_struct(s.data._replace(speed=50.0))
 
     n_states = 4
     state_names = ("lateral_displacement", "yaw", "lateral_velocity", "yaw_rate")
@@ -433,28 +182,35 @@ class RigSystem:
         return float(self.table.u[-1]) if self.table is not None else math.inf
 
     def with_speed(self, speed, acceleration=0.0):
-        """Parameters for V(t) = speed + acceleration t [m/s, m/s²] (returns a new fp array)."""
-        fp = self.fp.copy()
-        fp[_F["v0"]] = speed
-        fp[_F["acc"]] = acceleration
-        return fp
+        """Kernel data for V(t) = max(speed + acceleration t, 0.5 m/s) [m/s, m/s²]."""
+        return tk.kernel_struct(self.system.data._replace(
+            speed=float(speed), acceleration=float(acceleration)))
+
+    def to_kernel(self, x) -> np.ndarray:
+        """The kernel's state of the rig's state x = [u, ψ, u̇, ψ̇]."""
+        out = np.empty(4)
+        out[self._to_kernel] = np.asarray(x, float)
+        return out
+
+    def from_kernel(self, xk) -> np.ndarray:
+        """The rig's state [u, ψ, u̇, ψ̇] of the kernel's state (last axis)."""
+        return np.asarray(xk)[..., self._to_kernel]
 
     def fun(self, t, x, fp=None):
         """dx/dt at (t, x) [m/s, rad/s, m/s², rad/s²] (solve_ivp signature; ``fp`` from
         :meth:`with_speed`)."""
         out = np.empty(4)
-        a, b, c = self.tab
-        rig_rhs(float(t), np.ascontiguousarray(x, dtype=float), self.fp if fp is None else fp,
-                self.mode, self.law, self.solid, a, b, c, out, self._diag, False)
-        return out
+        tk.rhs(float(t), self.to_kernel(x), self._kd if fp is None else fp, out, 0, False)
+        return self.from_kernel(out)
 
     def diagnostics(self, t, x, fp):
-        """Per-wheel contact quantities (2, len(DIAG_RIG_WHEEL)) and the lift-off count."""
-        out = np.empty(4)
-        a, b, c = self.tab
-        n = rig_rhs(float(t), np.ascontiguousarray(x, dtype=float), fp, self.mode, self.law,
-                    self.solid, a, b, c, out, self._diag, True)
-        return self._diag.copy(), n
+        """Per-wheel contact quantities (2, len(DIAG_RIG_WHEEL)) and the lift-off count (the
+        normal forces with the accelerations)."""
+        xk = self.to_kernel(x)
+        xdot = np.empty(4)
+        tk.rhs(float(t), xk, fp, xdot, 1, False)
+        n = tk.rhs(float(t), xk, fp, xdot, -1, False)
+        return self.system.data.diag_w[0][:, _DIAG_COLS].copy(), n
 
     def jacobian(self, speed, x=None, h=1e-7):
         """Central-difference Jacobian ∂f/∂x at state ``x`` (default rest) and speed V."""
@@ -558,14 +314,14 @@ def simulate_rig(system: RigSystem, speed, t_end, *, initial_state=None, acceler
                          f"(±{system.u_limit:g} m)")
     if atol is None:
         atol = np.array([1e-9, 1e-9, 1e-7, 1e-7])
+    atol = system.to_kernel(np.broadcast_to(np.asarray(atol, float), (4,)))
     n_out = int(math.floor(t_end * rate + 1e-9)) + 1
     times = np.arange(n_out) / rate
-    a, b, c = system.tab
-    mode, law, solid = system.mode, system.law, system.solid
-    diag = np.zeros((2, len(DIAG_RIG_WHEEL)))
+    kernel_rhs = tk.rhs
+    system.system.reset()
 
     def rhs(t, y, yp):
-        rig_rhs(t, y, fp, mode, law, solid, a, b, c, yp, diag, False)
+        kernel_rhs(t, y, fp, yp, 0, False)
 
     lim = system.u_limit
     X = np.zeros((n_out, 4))
@@ -575,13 +331,13 @@ def simulate_rig(system: RigSystem, speed, t_end, *, initial_state=None, acceler
     t0 = _time.perf_counter()
     solver = CVODE(rhs, method="BDF", rtol=rtol, atol=atol, max_num_steps=100000,
                    max_step=max_step)
-    solver.init_step(0.0, x0)
+    solver.init_step(0.0, system.to_kernel(x0))
     for k in range(1, n_out):
         res = solver.step(times[k])
         if not res.success:
             status, message = "solver_failure", str(res.message)
             break
-        X[k] = np.asarray(res.y, float).ravel()
+        X[k] = system.from_kernel(np.asarray(res.y, float).ravel())
         k_done = k + 1
         if not np.all(np.isfinite(X[k])):
             status, message = "solver_failure", "the state is not finite"
@@ -592,6 +348,6 @@ def simulate_rig(system: RigSystem, speed, t_end, *, initial_state=None, acceler
                                               "climbing")
             break
     t = times[:k_done]
-    V = np.maximum(v0 + acceleration * t, fp[_F["v_min"]])
+    V = np.maximum(v0 + acceleration * t, _V_MIN)
     return RigRun(t=t, x=X[:k_done], speed=V, status=status, message=message,
                   wall_s=_time.perf_counter() - t0)

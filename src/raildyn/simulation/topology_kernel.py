@@ -89,7 +89,10 @@ import numba
 from numba.core import types
 from numba.experimental import structref
 
-from ..contact.creep import creep_forces_by_id_with_coefficients, saturate_johnson_vermeulen
+from ..contact.creep import (
+    creep_forces_by_id_with_coefficients,
+    saturate_johnson_vermeulen,
+)
 from ..contact.creepage import contact_creepages_nb
 from ..contact.hertz import hertz_contact_nb
 from ..contact.kalker import kalker_coefficients_nb
@@ -331,9 +334,7 @@ def _speed(D, t):
     if V >= vmin:
         return V, (V0 + 0.5 * a * t) * t
     # the ramp reached V_min at t1 = (V_min − V0) / a and stays there
-    t1 = (vmin - V0) / a
-    if t1 < 0.0:
-        t1 = 0.0
+    t1 = max((vmin - V0) / a, 0.0)
     return vmin, (V0 + 0.5 * a * t1) * t1 + vmin * (t - t1)
 
 
