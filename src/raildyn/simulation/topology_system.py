@@ -64,7 +64,10 @@ def _contact_stop(system, x, dw, dr, ev, state, dt, t):
 def _body_stop(system, x, dw, dr, ev, state, dt, t):
     """Any body's lateral displacement beyond the divergence limit (bodies without contact
     too: a carbody whose suspension gives way)."""
-    b = system.body_dofs(x)
+    # b at this output point: kept by the record of the same point (integrate records, then
+    # checks), else computed
+    rec = system._recorded_b
+    b = rec[1] if rec is not None and rec[0] == t else system.body_dofs(x, t)
     iy = system._lateral_rows
     if iy.size and np.max(np.abs(b[iy])) > 10.0 * ev.divergence_limit:
         k = int(iy[np.argmax(np.abs(b[iy]))])
@@ -661,12 +664,15 @@ class TopologySystem:
             w_jxp=np.zeros(self.n_states), half_band=int(hb), st_kind=st_kind,
             st_index=st_index, col_ptr=col_ptr, col_idx=col_idx, pat_ptr=pat_ptr,
             pat_idx=pat_idx, w_Q0=np.zeros(nq), w_S0=np.zeros(max(ns, 1)), w_a0=np.zeros(nq),
-            w_vec=np.zeros(nq), w_dm=np.zeros(max(n_ct, 1)))
+            w_vec=np.zeros(nq), w_dm=np.zeros(max(n_ct, 1)),
+            jac_contact_reuse=1, w_reuse=np.zeros(1, dtype=np.int64), w_ckey=np.zeros((max(n_ct, 1), 8)),
+            w_cout=np.zeros((max(n_ct, 1), 3)))
         missing = set(tk.KernelData._fields) ^ set(f)
         assert not missing, missing
         self.data = tk.KernelData(**f)
         self._kd = tk.kernel_struct(self.data)
         self._xdot_out = np.zeros(self.n_states)
+        self._recorded_b = None        # (t, b) of the last output point recorded
         self.stop_events = (
             StopEvent("contact", _contact_stop, "table range, divergence, Nadal, lift-off, "
                       "ΔQ/Q, Prud'homme of every contact body (raildyn.simulation.integrate)"),
@@ -785,6 +791,7 @@ class TopologySystem:
     # -- kernel calls --------------------------------------------------------------------
     def reset(self):
         """Forget the warm starts of the normal-force iteration (a reproducible run)."""
+        self._recorded_b = None
         self.data.w_N[:] = 0.0
         self.data.w_dT[:] = 0.0
 
@@ -836,8 +843,10 @@ class TopologySystem:
     def record(self, t, x, k, X, XD, W, R):
         """Store the output point (t, x) in row ``k`` of the state, rate, wheel and
         contact-body arrays (what :meth:`diagnostics` returns, in one compiled call)."""
-        return tk.record(float(t), np.ascontiguousarray(x, dtype=float), self._kd,
-                         self._xdot_out, int(k), X, XD, W, R)
+        n = tk.record(float(t), np.ascontiguousarray(x, dtype=float), self._kd,
+                      self._xdot_out, int(k), X, XD, W, R)
+        self._recorded_b = (float(t), self.data.w_b.copy())
+        return n
 
     def body_dofs(self, x, t=0.0):
         """The body degrees of freedom b at (t, x) (reduction order)."""
