@@ -89,7 +89,10 @@ import numba
 from numba.core import types
 from numba.experimental import structref
 
-from ..contact.creep import creep_forces_by_id_with_coefficients
+from ..contact.creep import (
+    creep_forces_by_id_with_coefficients,
+    saturate_johnson_vermeulen,
+)
 from ..contact.creepage import contact_creepages_nb
 from ..contact.hertz import hertz_contact_nb
 from ..contact.kalker import kalker_coefficients_nb
@@ -177,7 +180,14 @@ LAYOUT = (
     ("perm", "permuted order of q for the mass solve"),
     ("iperm", "inverse of perm"),
     # physics constants
-    ("speed", "V [m/s]"),
+    ("speed", "V0: speed at t = 0 [m/s]"),
+    ("acceleration", "dV/dt of the speed ramp V(t) = max(V0 + a t, V_min) [m/s²]"),
+    ("speed_min", "V_min, the floor of the speed ramp [m/s]"),
+    ("body_fz", "dead vertical load on each body beyond its weight (+ up) [N]"),
+    ("normal_passes", ("passes of the normal forces per call: 1 without the accelerations, "
+                       "2 with those of the first pass in the multipliers (the rig)")),
+    ("joly_saturation", ("Joly contact: 1 saturates the linear Kalker forces at μN "
+                         "(Johnson–Vermeulen) for creep laws 2 and 3, 0 keeps them linear")),
     ("gravity", "g [m/s²]"),
     ("mode", "contact model: 0 table, 1 Joly"),
     ("creep_law", "creep law number (raildyn.contact.creep LAW_IDS; 0 none)"),
@@ -232,6 +242,12 @@ LAYOUT = (
     ("w_Q0", "Jacobian: Q at the point"), ("w_S0", "Jacobian: internal rates at the point"),
     ("w_a0", "Jacobian: accelerations at the point"), ("w_vec", "Jacobian: ∂Q/∂x_c"),
     ("w_dm", "Jacobian: ∂m_var/∂u of each contact body"),
+    ("jac_contact_reuse", ("1: the Jacobian's perturbed evaluations reuse the forces of the "
+                           "contact bodies whose inputs they leave unchanged (exact); 0: not")),
+    ("w_reuse", ("(1,) Jacobian: 2 store each contact body's inputs and forces, 1 reuse them "
+                 "where the inputs are unchanged, 0 neither")),
+    ("w_ckey", "(n_ct, 8) Jacobian: contact body inputs u, u̇, ψ, ψ̇, F_z, F_φ, F_z, F_φ (reaction)"),
+    ("w_cout", "(n_ct, 3) Jacobian: contact body generalised forces on u, ψ and lift-offs"),
 )
 
 KernelData = namedtuple("KernelData", [name for name, _ in LAYOUT])
@@ -266,10 +282,11 @@ def kernel_struct(data: KernelData) -> KernelStruct:
 
 
 @numba.njit(cache=True)
-def _wheel_creep(N, wk, o, mode, law, shear, mu, corr, f11, f22, f23, f33, solid):
+def _wheel_creep(N, wk, o, mode, law, shear, mu, corr, f11, f22, f23, f33, solid, jsat):
     """Creep forces (X, T, M) and Hertz semi-axes (a, b) of one wheel at normal force N (the
     Talgo kernel's ``_wheel_creep`` with named arguments): ``wk[o:o + 12]`` the wheel's
-    geometry and creepages, ``wk[24 + 4 o / 12:][:4]`` Kalker's C11 … C33."""
+    geometry and creepages, ``wk[24 + 4 o / 12:][:4]`` Kalker's C11 … C33. ``jsat`` 1: Joly's
+    forces saturated (:func:`_joly_saturated`)."""
     xi = wk[o + 6]
     eta = wk[o + 7]
     sp = wk[o + 8]
@@ -283,19 +300,57 @@ def _wheel_creep(N, wk, o, mode, law, shear, mu, corr, f11, f22, f23, f33, solid
                                                        shear, mu, corr, solid == 0)
         return X, T, M, ha, hb
     on = 1.0 if law != 0 else 0.0
+    if jsat == 1 and (law == 2 or law == 3):
+        return _joly_saturated(law, xi, eta, sp, N, f11, f22, f23, f33, mu, solid)
     X = -on * f11 * xi if solid == 1 else 0.0
     T = on * (-f22 * eta - f23 * sp)
     M = on * (f23 * eta - f33 * sp)
     return X, T, M, 0.0, 0.0
 
 
+@numba.njit(cache=True)
+def _joly_saturated(law, xi, eta, sp, N, f11, f22, f23, f33, mu, solid):
+    """Joly contact with the linear Kalker forces saturated at μN by the Johnson–Vermeulen
+    curve |F| = μN (1 − (1 − β)³), β = |F_lin| / (3 μN) (:func:`raildyn.contact.creep.
+    saturate_johnson_vermeulen` with a b G = 1, so that the creepage-force product is the
+    linear force itself): law 2 (Johnson–Vermeulen) saturates the longitudinal and the
+    lateral creepage forces and adds the spin's f23 term unsaturated, law 3
+    (Shen–Hedrick–Elkins) saturates the lateral force with its spin term. No force without
+    contact (N ≤ 0)."""
+    if N <= 0.0:
+        return 0.0, 0.0, 0.0, 0.0, 0.0
+    ex = f11 * xi if solid == 1 else 0.0
+    ty = f22 * eta + f23 * sp if law == 3 else f22 * eta
+    sx, sy = saturate_johnson_vermeulen(ex, ty, N, 1.0, 1.0, 1.0, mu)
+    if law == 2:
+        sy -= f23 * sp
+    return sx, sy, f23 * eta - f33 * sp, 0.0, 0.0
+
+
+@numba.njit(cache=True, inline="always")
+def _speed(D, t):
+    """(V(t), distance run since t = 0) of the speed ramp V(t) = max(V0 + a t, V_min)
+    [m/s, m] (a = 0: a constant speed)."""
+    V0 = D.speed
+    a = D.acceleration
+    if a == 0.0:
+        return V0, V0 * t
+    V = V0 + a * t
+    vmin = D.speed_min
+    if V >= vmin:
+        return V, (V0 + 0.5 * a * t) * t
+    # the ramp reached V_min at t1 = (V_min − V0) / a and stays there
+    t1 = max((vmin - V0) / a, 0.0)
+    return vmin, (V0 + 0.5 * a * t1) * t1 + vmin * (t - t1)
+
+
 @numba.njit(cache=True, inline="always")
 def _frames(t, D, static):
     """Frame angles at every frame point and the δ of every frame pair (module docstring)."""
-    V = D.speed
+    V, dist = _speed(D, t)
     ps = D.w_ps
     for p in range(ps.shape[0]):
-        ps[p] = D.s_rear + D.pt_x[p] + V * t
+        ps[p] = D.s_rear + D.pt_x[p] + dist
     ang = D.w_ang
     angles_by_distance_into(ps, D.trk_s_start, D.trk_kappa0, D.trk_dkappa, D.trk_cross0,
                             D.trk_dcross, D.trk_heading0, D.trk_contact_distance, ang)
@@ -347,7 +402,7 @@ def _forces(t, x, D, static, want_diag, xdot):
     """Generalised forces Q (``D.w_Q``) and internal-state rates (``w_sdot``) at (t, x);
     returns the number of wheels with a negative normal force. ``want_diag`` 1 fills the
     diagnostics, −1 also uses the accelerations in ``xdot`` for the normal forces."""
-    V = D.speed
+    V = _speed(D, t)[0]
     g = D.gravity
     nq = D.nq
     nb = D.nb
@@ -480,7 +535,7 @@ def _forces(t, x, D, static, want_diag, xdot):
         if dof[0] >= 0:
             F[dof[0]] += m * (sy - w_boffdd[dof[0]])
         if dof[1] >= 0:
-            F[dof[1]] += m * (sz - w_boffdd[dof[1]])
+            F[dof[1]] += m * (sz - w_boffdd[dof[1]]) + D.body_fz[bi]
         if dof[2] >= 0:
             F[dof[2]] -= Ix * (V * V * ang[5, p] + w_boffdd[dof[2]])
         if dof[3] >= 0:
@@ -539,7 +594,7 @@ def _forces(t, x, D, static, want_diag, xdot):
 def _contact_forces(t, D, c, want_diag, xdot, static):
     """Contact body c: the generalised forces of its eliminated z, φ and of the wheel–rail
     forces (the Talgo kernel's per-rodal contact code, module docstring)."""
-    V = D.speed
+    V = _speed(D, t)[0]
     g = D.gravity
     bi = D.ct_body[c]
     dof = D.body_dof[bi]
@@ -572,6 +627,30 @@ def _contact_forces(t, D, c, want_diag, xdot, static):
     azd = V * ang[0, p]
     psid = bd[iw]
     solid = D.ct_solid[c]
+    # the Jacobian's perturbed evaluations (w_reuse 1): a contact body whose inputs are
+    # those of the unperturbed one (w_reuse 2 stored them) gives its stored forces
+    key = D.w_ckey[c]
+    reuse = D.w_reuse[0]
+    if reuse != 0 and want_diag == 0:
+        same = (key[0] == u and key[1] == ud and key[2] == psi and key[3] == psid
+                and key[4] == F[iz] and key[5] == F[ir] and key[6] == Fr[iz]
+                and key[7] == Fr[ir])
+        if reuse == 1 and same:
+            out = D.w_cout[c]
+            for k in range(D.t_ptr[iy], D.t_ptr[iy + 1]):
+                Q[D.t_idx[k]] += D.t_val[k] * out[0]
+            for k in range(D.t_ptr[iw], D.t_ptr[iw + 1]):
+                Q[D.t_idx[k]] += D.t_val[k] * out[1]
+            return int(out[2])
+        if reuse == 2:
+            key[0] = u
+            key[1] = ud
+            key[2] = psi
+            key[3] = psid
+            key[4] = F[iz]
+            key[5] = F[ir]
+            key[6] = Fr[iz]
+            key[7] = Fr[ir]
     # through the eliminated z, φ (Γ′) and the velocity terms
     qu = w1 * F[iz] + th1 * F[ir] - (mr * w1 * w2 + Ixr * th1 * th2) * ud * ud
     qpsi = wpsi * F[iz]
@@ -622,7 +701,8 @@ def _contact_forces(t, D, c, want_diag, xdot, static):
         wk[o + 7] = eta
         wk[o + 8] = sp
     # normal forces: Newton on (N_L, N_R) as the Talgo kernel (nonlinear._forces)
-    cp = (D.mode, D.creep_law, D.shear, D.mu, D.correction, D.f11, D.f22, D.f23, D.f33, solid)
+    cp = (D.mode, D.creep_law, D.shear, D.mu, D.correction, D.f11, D.f22, D.f23, D.f33, solid,
+          D.joly_saturation)
     a11 = wk[3]
     a12 = wk[15]
     a21 = wk[5] * wk[3] - wk[1] * wk[4]
@@ -656,7 +736,8 @@ def _contact_forces(t, D, c, want_diag, xdot, static):
         XR, TR, MR, haR, hbR = _wheel_creep(NR, wk, 12, *cp)
         f1 = a11 * NL + a12 * NR + wk[4] * TL + wk[16] * TR - Rw
         f2 = a21 * NL + a22 * NR + l1 * TL + l2 * TR - Rt
-        if D.mode == 1 or D.creep_law == 0:
+        if (D.mode == 1 and not (D.joly_saturation == 1 and D.creep_law in (2, 3))) \
+                or D.creep_law == 0:
             if it == 1:
                 settled = True
                 break
@@ -741,6 +822,11 @@ def _contact_forces(t, D, c, want_diag, xdot, static):
         Q[D.t_idx[k]] += D.t_val[k] * qu
     for k in range(D.t_ptr[iw], D.t_ptr[iw + 1]):
         Q[D.t_idx[k]] += D.t_val[k] * qpsi
+    if reuse == 2 and want_diag == 0:
+        out = D.w_cout[c]
+        out[0] = qu
+        out[1] = qpsi
+        out[2] = nlift
     return nlift
 
 
@@ -786,6 +872,7 @@ def rhs(t, x, D, xdot, want_diag, static):
     """dx/dt at (t, x) into ``xdot`` (module docstring). ``static``: instead the generalised
     forces at zero velocity in the q slots and the internal-state rates. ``want_diag`` as in
     :func:`_forces`. Returns the number of wheels with a negative normal force."""
+    D.w_reuse[0] = 0            # (a Jacobian interrupted by an error leaves no reuse on)
     nlift = _forces(t, x, D, static, want_diag, xdot)
     if static:
         for i in range(D.nq):
@@ -799,6 +886,12 @@ def rhs(t, x, D, xdot, want_diag, static):
     for i in range(D.nq):
         xdot[D.pos_q[i]] = D.w_v[i]
         xdot[D.pos_v[D.perm[i]]] = D.w_acc[i]
+    if D.normal_passes > 1:
+        # second pass: the normal forces with the first pass's accelerations
+        nlift = _forces(t, x, D, False, -1, xdot)
+        _accelerations(D)
+        for i in range(D.nq):
+            xdot[D.pos_v[D.perm[i]]] = D.w_acc[i]
     for i in range(D.ns):
         xdot[D.pos_s[i]] = D.w_sdot[i]
     return nlift
@@ -825,7 +918,11 @@ def jacobian(t, x, D, J, band_offset):
     elements' and bodies' coordinates), so the states of one colour (``col_idx``, no force
     row in common) are perturbed together in one force evaluation. The acceleration rows are
     M⁻¹ (∂Q/∂x_c − ∂M/∂x_c a) with the banded Cholesky factor of M at x (∂M/∂u: the contact
-    bodies' m_var), the position rows the identity on the velocities."""
+    bodies' m_var), the position rows the identity on the velocities. A contact body whose
+    inputs (u, u̇, ψ, ψ̇ and the forces on its eliminated z, φ) a colour leaves bitwise unchanged
+    gives the forces stored from the unperturbed evaluation instead of solving its normal
+    forces again (``jac_contact_reuse``; the same numbers up to the Newton iteration's
+    round-off, at 40 % of the cost of a colour on the 13-car set between power cars)."""
     n = x.shape[0]
     nq = D.nq
     ns = D.ns
@@ -851,7 +948,9 @@ def jacobian(t, x, D, J, band_offset):
     w_dm = D.w_dm
     body_dof = D.body_dof
     ct_body = D.ct_body
+    D.w_reuse[0] = 2 if D.jac_contact_reuse == 1 else 0
     _forces(t, x, D, False, 0, D.w_jf0)
+    D.w_reuse[0] = 1 if D.jac_contact_reuse == 1 else 0
     for i in range(nq):
         w_Q0[i] = w_Q[i]
     for i in range(ns):
@@ -924,6 +1023,7 @@ def jacobian(t, x, D, J, band_offset):
         for k in range(col_ptr[g], col_ptr[g + 1]):
             c = col_idx[k]
             xp[c] = x[c]
+    D.w_reuse[0] = 0
 
 
 @numba.njit(cache=True)
