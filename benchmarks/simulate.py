@@ -21,8 +21,8 @@
   every coupling and rodal, and the log-log slope (target ≤ 1.3).
 
 * ``power_heads``: the 13-car set between two power cars (examples/talgo_like_13_power_heads.toml,
-  the topology kernel) on ``examples/curve_R1500.toml`` (initial straight lengthened to hold
-  the consist, :func:`raildyn.demo.curve_for`) at a_nc = 1.2 m/s² over the first ``DEMO_T`` s:
+  the topology kernel) on ``examples/curve_R1500_power_heads.toml`` (the same circuit with an
+  initial straight that holds the consist) at a_nc = 1.2 m/s² over the first ``DEMO_T`` s:
   simulated seconds per wall second (issue vehicle-topology: target ≥ 30, aim ≥ 100), best of
   ``DEMO_REPEATS``, next to the free set's ``demo`` figure measured in the same process.
 
@@ -70,11 +70,10 @@ def _demo(t_end=DEMO_T, repeats=DEMO_REPEATS):
 
 def _power_heads(t_end=DEMO_T, repeats=DEMO_REPEATS):
     """The power-head set's curve run ``repeats`` times; (last Simulation, wall times [s])."""
-    from raildyn.demo import curve_for
     from raildyn.simulation import simulate
     from raildyn.spec.vehicles import load
     consist = load(EX / "talgo_like_13_power_heads.toml")
-    track = curve_for(consist)
+    track = EX / "curve_R1500_power_heads.toml"
     simulate(consist, track, alat=1.2, t_end=0.1)             # compile / load the caches
     walls = []
     for _ in range(repeats):

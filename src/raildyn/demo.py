@@ -38,20 +38,6 @@ def _done(t0: float) -> None:
     print(f"({time.perf_counter() - t0:.1f} s)", flush=True)
 
 
-def curve_for(consist, margin: float = 20.0):
-    """examples/curve_R1500.toml with its initial straight (200 m, for the 13-car set) made
-    long enough to hold ``consist`` with ``margin`` [m] to spare (a run starts on the initial
-    straight, thesis §5.5.2); the rest of the circuit unchanged."""
-    from raildyn.spec.schema import read_toml
-    from raildyn.track.spec import parse_track
-    raw = read_toml(EXAMPLES / "curve_R1500.toml")
-    need = max(consist.station_x) + margin
-    first = raw["segments"][0]
-    if first["length"] < need:
-        raw["segments"][0] = {**first, "length": float(round(need))}
-    return parse_track(raw, source=str(EXAMPLES / "curve_R1500.toml"))
-
-
 def main(out: Path = ROOT / "out" / "demo") -> int:
     out.mkdir(parents=True, exist_ok=True)
     train = raildyn.load(EXAMPLES / "talgo_like_13.toml")
@@ -109,10 +95,9 @@ def main(out: Path = ROOT / "out" / "demo") -> int:
 
     t0 = _step("Nonlinear run: the set between power cars through the R 1500 m curve at "
                "a_nc = 1.2 m/s^2")
-    curve = curve_for(heads)
-    print(f"examples/curve_R1500.toml with its initial straight {curve.segments[0].length:g} m "
-          f"long (200 m in the file) to hold the {max(heads.station_x):.0f} m between the "
-          "consist's end running gears")
+    curve = EXAMPLES / "curve_R1500_power_heads.toml"
+    print(f"{curve.name}: curve_R1500.toml with an initial straight that holds the "
+          f"{max(heads.station_x):.0f} m between the consist's end running gears")
     sim = raildyn.simulate(heads, curve, alat=1.2, progress=sys.stderr.isatty())
     print(sim.table())
     (out / "sim").mkdir(exist_ok=True)

@@ -121,11 +121,36 @@ def resolve_sensors(train, sensors=None) -> list:
     defaults = default_sensors(train)
     if sensors is None:
         return defaults
-    if isinstance(sensors, (str, Sensor, RunningGearSensor, dict)) or not hasattr(
-            sensors, "__iter__"):
-        raise InputError("sensors", f"got {sensors!r}; expected a list of sensors")
     by_name = {s.name: s for s in defaults + running_gear_sensors(train)}
-    out, names = [], set()
+    out = []
+    for where, s in _sensor_items(
+            sensors, by_name, (Sensor, RunningGearSensor),
+            lambda d: ((RunningGearSensor, RUNNING_GEAR_SENSOR_FIELDS) if "running_gear" in d
+                       else (Sensor, SENSOR_FIELDS))):
+        if isinstance(s, RunningGearSensor):
+            _check_running_gear_sensor(train, s, where)
+            out.append(s)
+            continue
+        if isinstance(s.car, bool) or not isinstance(s.car, (int, np.integer)) or not (
+                1 <= s.car <= train.n_cars):
+            raise InputError(f"{where}.car", f"got {s.car!r}; expected a car number "
+                             f"1 … {train.n_cars}")
+        _check_finite(s, ("position", "height", "lateral"), where)
+        a = train.cars[s.car - 1].length
+        if not -1e-9 <= s.position <= a + 1e-9:
+            raise InputError(f"{where}.position", f"got {s.position!r} m; expected 0 … {a:g} m "
+                             f"(the length of car {s.car}, from its rear coupling)")
+        out.append(s)
+    return out
+
+
+def _sensor_items(sensors, by_name: dict, classes: tuple, choose):
+    """``(where, sensor)`` for each entry of a sensor list: a name of ``by_name``, a dict made
+    into the class ``choose(dict)`` gives with its fields, or an instance of ``classes``;
+    names unique. Errors name the entry (``sensors[i]``)."""
+    if isinstance(sensors, (str, dict) + classes) or not hasattr(sensors, "__iter__"):
+        raise InputError("sensors", f"got {sensors!r}; expected a list of sensors")
+    names = set()
     for i, s in enumerate(sensors):
         where = f"sensors[{i}]"
         if isinstance(s, str):
@@ -134,8 +159,7 @@ def resolve_sensors(train, sensors=None) -> list:
                                  f"{', '.join(list(by_name)[:6])}, … (car{{k}}.rear|mid|front)")
             s = by_name[s]
         elif isinstance(s, dict):
-            cls, fields = ((RunningGearSensor, RUNNING_GEAR_SENSOR_FIELDS) if "running_gear" in s
-                           else (Sensor, SENSOR_FIELDS))
+            cls, fields = choose(s)
             unknown = set(s) - set(fields)
             if unknown:
                 raise InputError(where, f"unknown keys {sorted(unknown)}; a {cls.__name__} has "
@@ -144,34 +168,23 @@ def resolve_sensors(train, sensors=None) -> list:
                 s = cls(**s)
             except TypeError as exc:
                 raise InputError(where, f"{exc}; a {cls.__name__} needs "
-                                 f"{', '.join(fields[:3])}") from None
-        elif not isinstance(s, (Sensor, RunningGearSensor)):
-            raise InputError(where, f"got {type(s).__name__}; expected a Sensor, a "
-                             "RunningGearSensor, a dict or a sensor name")
+                                 f"{', '.join(fields[:2 if cls is BodySensor else 3])}") from None
+        elif not isinstance(s, classes):
+            raise InputError(where, f"got {type(s).__name__}; expected "
+                             + ", ".join(f"a {c.__name__}" for c in classes)
+                             + ", a dict or a sensor name")
         if s.name in names:
             raise InputError(f"{where}.name", f"{s.name!r} is used twice")
-        if isinstance(s, RunningGearSensor):
-            _check_running_gear_sensor(train, s, where)
-            names.add(s.name)
-            out.append(s)
-            continue
-        if isinstance(s.car, bool) or not isinstance(s.car, (int, np.integer)) or not (
-                1 <= s.car <= train.n_cars):
-            raise InputError(f"{where}.car", f"got {s.car!r}; expected a car number "
-                             f"1 … {train.n_cars}")
-        for field in ("position", "height", "lateral"):
-            value = getattr(s, field)
-            if isinstance(value, bool) or not isinstance(value, (int, float, np.floating)) \
-                    or not math.isfinite(value):
-                raise InputError(f"{where}.{field}", f"got {value!r}; expected a finite "
-                                 "number [m]")
-        a = train.cars[s.car - 1].length
-        if not -1e-9 <= s.position <= a + 1e-9:
-            raise InputError(f"{where}.position", f"got {s.position!r} m; expected 0 … {a:g} m "
-                             f"(the length of car {s.car}, from its rear coupling)")
         names.add(s.name)
-        out.append(s)
-    return out
+        yield where, s
+
+
+def _check_finite(sensor, fields, where: str) -> None:
+    for field in fields:
+        value = getattr(sensor, field)
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.floating)) \
+                or not math.isfinite(value):
+            raise InputError(f"{where}.{field}", f"got {value!r}; expected a finite number [m]")
 
 
 @dataclass(frozen=True)
@@ -218,40 +231,13 @@ def resolve_body_sensors(topology, sensors=None) -> list[BodySensor]:
     defaults = topology_sensors(topology)
     if sensors is None:
         return defaults
-    if isinstance(sensors, (str, BodySensor, dict)) or not hasattr(sensors, "__iter__"):
-        raise InputError("sensors", f"got {sensors!r}; expected a list of sensors")
-    by_name = {s.name: s for s in defaults}
     names = {b.name for b in topology.bodies}
-    out, seen = [], set()
-    for i, s in enumerate(sensors):
-        where = f"sensors[{i}]"
-        if isinstance(s, str):
-            if s not in by_name:
-                raise InputError(where, f"unknown sensor {s!r}; the default sensors are "
-                                 f"{', '.join(list(by_name)[:6])}, … (car{{k}}.rear|mid|front)")
-            s = by_name[s]
-        elif isinstance(s, dict):
-            unknown = set(s) - set(BODY_SENSOR_FIELDS)
-            if unknown:
-                raise InputError(where, f"unknown keys {sorted(unknown)}; a sensor on a body "
-                                 f"has {', '.join(BODY_SENSOR_FIELDS)}")
-            try:
-                s = BodySensor(**s)
-            except TypeError as exc:
-                raise InputError(where, f"{exc}; a sensor needs name and body") from None
-        elif not isinstance(s, BodySensor):
-            raise InputError(where, f"got {type(s).__name__}; expected a BodySensor, a dict "
-                             "or a sensor name")
+    out = []
+    for where, s in _sensor_items(sensors, {s.name: s for s in defaults}, (BodySensor,),
+                                  lambda d: (BodySensor, BODY_SENSOR_FIELDS)):
         if s.body not in names:
             raise InputError(f"{where}.body", f"no body {s.body!r}; the carbodies are "
                              f"{', '.join(b.name for b in carbodies(topology))}")
-        for f in ("x", "y", "z"):
-            v = getattr(s, f)
-            if isinstance(v, bool) or not isinstance(v, (int, float, np.floating)) or \
-                    not math.isfinite(v):
-                raise InputError(f"{where}.{f}", f"got {v!r}; expected a finite number [m]")
-        if s.name in seen:
-            raise InputError(f"{where}.name", f"{s.name!r} is used twice")
-        seen.add(s.name)
+        _check_finite(s, ("x", "y", "z"), where)
         out.append(s)
     return out
