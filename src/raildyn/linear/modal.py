@@ -16,6 +16,7 @@ import scipy.linalg
 from ..errors import InputError
 from ..model.assembly import Model, assemble, check_speed
 from ..results.modal import OSCILLATORY_HZ, ModalResult
+from ..threads import single_blas_thread
 from .body_labels import body_energy_fractions, topology_labels
 
 __all__ = ["modes", "state_matrix", "as_model", "mass_inverse_products", "dense_eigen_cost",
@@ -208,6 +209,12 @@ def modes(system, speed: float, *, method: str = "auto",
         raise InputError("method", f"got {method!r}; expected 'auto', 'dense' or 'sparse'")
     if method == "sparse" or (method == "auto" and model.n_states > DENSE_EIGEN_MAX_STATES):
         return _sparse_modes(model, v, SPARSE_MODES if n_modes is None else n_modes)
+    with single_blas_thread():       # small dense problems: threads cost more than they give
+        return _dense_modes(model, v)
+
+
+def _dense_modes(model: Model, v: float) -> ModalResult:
+    """Every eigenvalue, both eigenvector sets, condition numbers and labels (dense LAPACK)."""
     a = state_matrix(model, v)
     # one LAPACK call (dgeev) gives the left and the right eigenvectors
     lam, left, vec = scipy.linalg.eig(a, left=True, right=True, check_finite=False)

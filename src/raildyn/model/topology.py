@@ -38,14 +38,14 @@ Small-rotation kinematics of a marker at p = (p_x, p_y, p_z) from the body's ref
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import cached_property, lru_cache
+from functools import cached_property
 
 import numpy as np
 import scipy.sparse
 import scipy.sparse.linalg
-from threadpoolctl import ThreadpoolController
 
 from ..errors import InputError, ModelError
+from ..threads import single_blas_thread
 
 __all__ = ["BODY_DOFS", "Marker", "Body", "Connection", "Constraint", "Coordinate",
            "Topology", "Reduction", "eliminate", "cant_row", "point_terms", "spherical_joint",
@@ -341,12 +341,6 @@ def cant_row(n_inputs: int, station: int | None, semi_gauge: float) -> np.ndarra
 _BLOCK = 64
 
 
-@lru_cache(maxsize=1)
-def _blas_controller() -> ThreadpoolController:
-    """One controller per process (creating one scans the loaded libraries: ~10 ms)."""
-    return ThreadpoolController()
-
-
 def eliminate(topology: Topology, semi_gauge: float) -> Reduction:
     """Solve the constraints once: every body degree of freedom as ``T q + T_r r``.
 
@@ -404,7 +398,7 @@ def eliminate(topology: Topology, semi_gauge: float) -> Reduction:
             # in blocks of columns, one BLAS thread: SuperLU's many-column triangular solves
             # are 20× slower threaded (400 cars: 5 s against 0.25 s)
             X = np.empty_like(rhs)
-            with _blas_controller().limit(limits=1, user_api="blas"):
+            with single_blas_thread():
                 for k in range(0, rhs.shape[1], _BLOCK):
                     X[:, k:k + _BLOCK] = lu.solve(rhs[:, k:k + _BLOCK])
     except RuntimeError:
