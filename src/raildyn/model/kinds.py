@@ -5,10 +5,13 @@ One registry serves every vehicle kind: a builder (:mod:`raildyn.model.builders`
 :class:`~raildyn.model.topology.Connection` naming a kind and its parameters, and
 :func:`build_elements` turns it into :class:`~raildyn.model.elements.Element` objects (the
 kinematic maps J, E from the markers through the constraint elimination, and the local
-matrices). The nonlinear kernel reads the same table: each kind names its compiled law
-(``law``) and the parameters the law takes (``kernel_params``), in the order of ``fields``.
+matrices). The nonlinear kernel (:mod:`raildyn.simulation.topology_kernel`) reads the same
+table: each kind names its compiled law (``law``, one of :mod:`raildyn.model.kind_laws`),
+which takes the element's rows and the parameter vector of
+:func:`raildyn.model.kind_laws.law_parameters`.
 
-Adding an element kind is one :func:`register` call in one module (``docs/architecture.md``).
+Adding an element kind is one :func:`register` call here when an existing law fits it; a new
+law adds its branch in :mod:`raildyn.model.kind_laws` (``docs/architecture.md``).
 
 Local coordinates and signs: a connection's deflection is marker a minus marker b
 (``d = r_a − r_b``), its force on body a is ``−f(d, ḋ)`` and on body b ``+f``.
