@@ -387,33 +387,54 @@ def eliminate(topology: Topology, semi_gauge: float) -> Reduction:
                          f"and {n} independent coordinates; they must add up "
                          f"({nc} + {n} ≠ {nb})")
     A = scipy.sparse.csc_matrix((vals, (rows, cols)), shape=(nb, nb))
-    rhs = np.zeros((nb, n + nr))
-    rhs[nc:, :n] = np.eye(n)
-    rhs[:nc, n:] = rhs_r
-    try:
-        lu = scipy.sparse.linalg.splu(A)
-        if rhs.shape[1] <= _BLOCK:
-            X = lu.solve(rhs)
-        else:
-            # in blocks of columns, one BLAS thread: SuperLU's many-column triangular solves
-            # are 20× slower threaded (400 cars: 5 s against 0.25 s)
-            X = np.empty_like(rhs)
-            with single_blas_thread():
-                for k in range(0, rhs.shape[1], _BLOCK):
-                    X[:, k:k + _BLOCK] = lu.solve(rhs[:, k:k + _BLOCK])
-    except RuntimeError:
-        X = None
-    if X is None or not np.all(np.isfinite(X)) or (
-            np.abs(A @ X - rhs).max() > 1e-9 * max(1.0, np.abs(X).max())):
+    X = _solve_in_blocks(A, nc, n, rhs_r)
+    if X is None:
         raise ModelError("the constraints and independent coordinates do not determine the "
                          "bodies' motion: " + _undetermined(topology, A.toarray(), index))
-    X[np.abs(X) < 1e-15 * max(1.0, np.abs(X).max())] = 0.0
     T, T_r = X[:, :n], X[:, n:]
     T.setflags(write=False)
     T_r.setflags(write=False)
     units = tuple(q.unit for q in topology.coordinates)
     return Reduction(topology, index, T, T_r, tuple(q.name for q in topology.coordinates), units,
                      semi_gauge)
+
+
+def _solve_in_blocks(A, nc: int, n: int, rhs_r: np.ndarray) -> np.ndarray | None:
+    """``X = A⁻¹ [[0, C_r], [I, 0]]`` (constraint rows first), ``_BLOCK`` columns at a time
+    on one BLAS thread, each block's right-hand side made on the fly and its residual checked;
+    round-off below 1e-15 of the largest entry set to zero, so that every element keeps only
+    the coordinates it really depends on. None when A is singular or the solution does not
+    satisfy the equations (an undetermined motion).
+
+    Blocks and one thread because SuperLU's many-column triangular solves are 20× slower
+    threaded, and a whole right-hand side of a 400-car train is 80 MB (passes over it cost
+    more than the solves)."""
+    nb, nr = A.shape[0], rhs_r.shape[1]
+    try:
+        lu = scipy.sparse.linalg.splu(A)
+    except RuntimeError:
+        return None
+    X = np.empty((nb, n + nr))
+    big = 0.0
+    with single_blas_thread():
+        for k in range(0, n + nr, _BLOCK):
+            stop = min(k + _BLOCK, n + nr)
+            rhs = np.zeros((nb, stop - k))
+            for c in range(k, min(stop, n)):            # coordinate columns: unit vectors
+                rhs[nc + c, c - k] = 1.0
+            if stop > n:                                # input columns: the constraints' rows
+                lo = max(k, n)
+                rhs[:nc, lo - k:] = rhs_r[:, lo - n:stop - n]
+            x = lu.solve(rhs)
+            if not np.all(np.isfinite(x)):
+                return None
+            scale = max(1.0, np.abs(x).max())
+            if np.abs(A @ x - rhs).max() > 1e-9 * scale:
+                return None
+            X[:, k:stop] = x
+            big = max(big, scale)
+    X[np.abs(X) < 1e-15 * big] = 0.0
+    return X
 
 
 def _undetermined(topology: Topology, A: np.ndarray, index: dict) -> str:
