@@ -23,6 +23,7 @@ import numpy as np
 import scipy.sparse.csgraph
 
 from ..errors import InputError, ModelError
+from ..model.builders import static_deflection
 from ..model.kind_laws import LAW_IDS, LAW_STATES, law_parameters
 from ..model.kinds import KINDS, BuildContext
 from ..model.topology import BODY_DOFS, FRAME, TRACK, Reduction
@@ -258,21 +259,8 @@ def _uncoupled_static_state(model, red, gravity):
     with the couplers and the series elements left out (a series damper carries no static
     force), the state at which the builders assemble the couplers unstrained
     (:func:`raildyn.model.builders.model_from_topology`)."""
-    nq = red.T.shape[1]
-    K = np.zeros((nq, nq))
-    for e in model.elements:
-        if e.mass is None and e.stiffness is not None and e.kind not in ("contact", "coupler"):
-            K += e.J.T @ e.stiffness @ e.J
-    F_b = np.zeros(red.T.shape[0])
-    for b in red.topology.bodies:
-        i = red.index.get((b.name, "z"))
-        if i is not None:
-            F_b[i] = -b.mass * gravity
-    vert = [i for (_, d), i in red.index.items() if d in ("z", "pitch")]
-    sel = np.flatnonzero(np.any(red.T[vert] != 0.0, axis=0))
-    q = np.zeros(nq)
-    q[sel] = np.linalg.solve(K[np.ix_(sel, sel)], (red.T.T @ F_b)[sel])
-    return q
+    carrying = [e for e in model.elements if e.kind != "coupler"]
+    return static_deflection(red, carrying, gravity)[0]
 
 
 def _mass_band(red, Tp, body_list, ct_names):

@@ -25,7 +25,8 @@ from ..linear_model import Model, finish_model
 from ..topology import (BODY_DOFS, TRACK, Connection, Coordinate, Marker, Reduction, Topology,
                         eliminate)
 
-__all__ = ["body_elements", "static_wheel_loads", "model_from_topology", "hold_wheels"]
+__all__ = ["body_elements", "static_deflection", "static_wheel_loads", "model_from_topology",
+           "hold_wheels"]
 
 _DEFAULT_LOCAL = ("lateral", "vertical", "roll", "pitch", "yaw")
 _DEFAULT_MOTION = ("lateral", "bounce", "roll", "pitch", "yaw")
@@ -71,21 +72,19 @@ def _body_index(b) -> int:
     return int(tail) - 1 if tail.isdigit() else 0
 
 
-def static_wheel_loads(red: Reduction, elements, gravity: float) -> np.ndarray:
-    """Static vertical load on each station's wheels [N], the rails' reactions to gravity.
+def static_deflection(red: Reduction, elements, gravity: float
+                      ) -> tuple[np.ndarray, np.ndarray]:
+    """The coordinates q where ``elements``' stiffness balances the bodies' weights (contact
+    left out), and the weights F_b on the bodies' degrees of freedom [N].
 
-    The bodies' weights act on their vertical degrees of freedom; the independent coordinates
-    settle where the suspension balances them (K q = Tᵀ F_g, contact left out; series
-    spring–dampers carry no static force), and the load
-    under station j is the generalised force conjugate to the level input there,
-    ``∂Π/∂r_level,j = Σ_e E_eᵀ k_e J_e q + Σ_bodies m g T_r[z, level_j]`` (Π the potential
-    energy; the rail holding a body up does the work of its level's displacement).
-    """
-    n, nr = red.T.shape[1], red.T_r.shape[1]
+    Only the vertical plane is solved (coordinates that move some body vertically or in
+    pitch: lateral and vertical decouple on straight track, which keeps the lateral elements
+    out); series (Maxwell) elements carry no static force, their dampers relax. Each element
+    adds its own few columns to a sparse K (linear in the train's size)."""
+    n = red.T.shape[1]
     rows, cols, vals = [], [], []
-    for e in elements:      # each adds its own few columns (linear in the train's size)
-        # a series (Maxwell) element carries no static force: its damper relaxes
-        if e.stiffness is not None and e.mass is None:
+    for e in elements:
+        if e.stiffness is not None and e.mass is None and e.kind != "contact":
             c, block = e.project_compact(e.stiffness)
             rows.append(np.repeat(c, c.size))
             cols.append(np.tile(c, c.size))
@@ -97,21 +96,33 @@ def static_wheel_loads(red: Reduction, elements, gravity: float) -> np.ndarray:
         i = red.index.get((b.name, "z"))
         if i is not None:
             F_b[i] = -b.mass * gravity
-    # the vertical plane: coordinates that move some body vertically or in pitch (lateral and
-    # vertical decouple on straight track; solving there keeps the lateral elements out)
     vert = [i for (b, d), i in red.index.items() if d in ("z", "pitch")]
     sel = np.flatnonzero(np.any(red.T[vert] != 0.0, axis=0))
     q = np.zeros(n)
-    Kv = K[sel][:, sel]
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("error", scipy.sparse.linalg.MatrixRankWarning)
-            q[sel] = scipy.sparse.linalg.spsolve(Kv, (red.T.T @ F_b)[sel])
+            q[sel] = scipy.sparse.linalg.spsolve(K[sel][:, sel], (red.T.T @ F_b)[sel])
     except (RuntimeError, scipy.sparse.linalg.MatrixRankWarning):
         q[sel] = np.nan
     if not np.all(np.isfinite(q)):
         raise ModelError("the suspension does not hold every body up: its vertical stiffness "
                          "is singular (a body without vertical support)")
+    return q, F_b
+
+
+def static_wheel_loads(red: Reduction, elements, gravity: float) -> np.ndarray:
+    """Static vertical load on each station's wheels [N], the rails' reactions to gravity.
+
+    The bodies' weights act on their vertical degrees of freedom; the independent coordinates
+    settle where the suspension balances them (K q = Tᵀ F_g, contact left out; series
+    spring–dampers carry no static force), and the load
+    under station j is the generalised force conjugate to the level input there,
+    ``∂Π/∂r_level,j = Σ_e E_eᵀ k_e J_e q + Σ_bodies m g T_r[z, level_j]`` (Π the potential
+    energy; the rail holding a body up does the work of its level's displacement).
+    """
+    nr = red.T_r.shape[1]
+    q, F_b = static_deflection(red, elements, gravity)
     dPi = -(red.T_r.T @ F_b)
     for e in elements:
         if e.stiffness is not None and e.mass is None and e.E is not None:
