@@ -9,11 +9,11 @@ SuperLU's many-column solves of a 400-car elimination 5 s against 0.25 s. Creati
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import lru_cache, wraps
 
 from threadpoolctl import ThreadpoolController
 
-__all__ = ["single_blas_thread"]
+__all__ = ["on_single_blas_thread", "single_blas_thread"]
 
 
 @lru_cache(maxsize=1)
@@ -24,3 +24,13 @@ def _controller() -> ThreadpoolController:
 def single_blas_thread():
     """Context manager: BLAS limited to one thread inside it."""
     return _controller().limit(limits=1, user_api="blas")
+
+
+def on_single_blas_thread(fn):
+    """Decorator: ``fn`` runs with BLAS limited to one thread (:func:`single_blas_thread`
+    entered at each call)."""
+    @wraps(fn)
+    def wrapper(*args, **kwargs):
+        with single_blas_thread():
+            return fn(*args, **kwargs)
+    return wrapper

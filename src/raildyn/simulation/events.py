@@ -140,11 +140,57 @@ def _where(system, j, t):
     return f" at t = {t:.3f} s{pos}"
 
 
+@numba.njit(cache=True)
+def _any_validity_event(diag_w, axle_loads, lift_off, delta_q_limit, prudhomme):
+    """Compiled test of :func:`_check_validity`'s conditions (same comparisons, a non-finite
+    force counting as a lift-off): True if one of them holds, so that the messages are
+    built only then. ``axle_loads`` empty: no model (ΔQ/Q and Prud'homme off);
+    ``delta_q_limit`` NaN: ΔQ/Q off."""
+    have = axle_loads.shape[0] > 0
+    if have and axle_loads.shape[0] != diag_w.shape[0]:
+        return True             # (let the full check say what does not match)
+    for j in range(diag_w.shape[0]):
+        for w in range(2):
+            Q = diag_w[j, w, 0]
+            if lift_off and not (Q > 0.0 and diag_w[j, w, 2] > 0.0):
+                return True
+            if have and not math.isnan(delta_q_limit):
+                q0 = 0.5 * axle_loads[j]
+                if (q0 - Q) / q0 >= delta_q_limit:
+                    return True
+        if have and prudhomme and \
+                abs(diag_w[j, 0, 1] - diag_w[j, 1, 1]) / (10e3 + axle_loads[j] / 3.0) > 1.0:
+            return True
+    return False
+
+
+_NO_LOADS = np.zeros(0)
+
+
+@numba.njit(cache=True)
+def max_abs_at(b, idx):
+    """max |b[idx]| (NaN if one of them is NaN, as ``np.max(np.abs(b[idx]))``; 0 for no
+    index): one compiled call for a stop event's check at every output point."""
+    m = 0.0
+    for k in range(idx.shape[0]):
+        a = abs(b[idx[k]])
+        if math.isnan(a):
+            return a
+        m = max(m, a)
+    return m
+
+
 def _check_validity(system, diag_w, ev, t):
     """Lift-off, ΔQ/Q and Prud'homme ΣY events: (kind, message) or None."""
+    model = getattr(system, "model", None)
+    loads = (np.ascontiguousarray(model.axle_loads, dtype=float) if model is not None
+             else _NO_LOADS)
+    if not _any_validity_event(np.ascontiguousarray(diag_w), loads, bool(ev.lift_off),
+                               math.nan if ev.delta_q_limit is None
+                               else float(ev.delta_q_limit), bool(ev.prudhomme)):
+        return None
     Q, Y, N = diag_w[:, :, 0], diag_w[:, :, 1], diag_w[:, :, 2]
     side = ("left", "right")
-    model = getattr(system, "model", None)
     q0 = 0.5 * model.axle_loads if model is not None else None
     if ev.lift_off:
         off = ~((Q > 0.0) & (N > 0.0))

@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InputError
+from ..threads import on_single_blas_thread
 
 __all__ = ["topology_model", "lateral_shift", "simulate_topology", "is_topology"]
 
@@ -47,6 +48,10 @@ def lateral_shift(system, x, amplitude: float) -> np.ndarray:
     return system.pack(q + dq, v, s)
 
 
+# one BLAS thread: the start's few small dense solves (the least-squares shift of a 183 × 101 T
+# took 0.34 s threaded on the loaded 2-core machine) would leave BLAS threads spinning on the
+# cores the integration then runs on
+@on_single_blas_thread
 def simulate_topology(description, track, *, speed, alat, t_end, method, output_rate, events,
                       creep_law, contact, progress, rtol, atol, initial_state, irregularities,
                       sensors, rear_position=0.0):

@@ -29,11 +29,21 @@ from ..model.kinds import KINDS, BuildContext
 from ..model.topology import BODY_DOFS, FRAME, TRACK, Reduction
 from ..track.alignment import build_alignment
 from . import topology_kernel as tk
-from .events import StopEvent, contact_checks
+from .events import StopEvent, contact_checks, max_abs_at
 
 __all__ = ["StopEvent", "TopologySystem"]
 
 _DOF = {d: i for i, d in enumerate(BODY_DOFS)}
+
+JACOBIAN_BAND = 18
+"""Default upper bound of the half bandwidth (in states) of the Jacobian handed to CVODE.
+The Jacobian serves CVODE's Newton iteration only (the error control does not use it), whose
+convergence it barely changes beyond the couplings of neighbouring bodies: per 6 s of the
+13-car set between power cars on the R 1500 m curve, half bands of 44 (the reach of the
+forces), 18 and 4 take 4 776, 4 740 and 4 851 Newton iterations, on a 5 s straight run of the
+TGV-like set at 60 m/s half bands of 74 and 18 take 11 521 and 11 502; the band factorisation
+costs ∝ half band² and each solve ∝ half band (−19 % and −24 % of the integration time of
+those two runs)."""
 
 
 def _contact_stop(system, x, dw, dr, ev, state, dt, t):
@@ -60,7 +70,7 @@ def _body_stop(system, x, dw, dr, ev, state, dt, t):
     rec = system._recorded_b
     b = rec[1] if rec is not None and rec[0] == t else system.body_dofs(x, t)
     iy = system._lateral_rows
-    if iy.size and np.max(np.abs(b[iy])) > 10.0 * ev.divergence_limit:
+    if iy.size and max_abs_at(b, iy) > 10.0 * ev.divergence_limit:
         k = int(iy[np.argmax(np.abs(b[iy]))])
         name = system._row_names[k]
         return "divergence", (f"{name}: lateral displacement {b[k] * 1e3:.1f} mm above "
@@ -368,7 +378,9 @@ class TopologySystem:
         Half bandwidth (in states) of the Jacobian kept for CVODE's band solver; default the
         reach of the forces in the state ordered along the train (the coupling through M⁻¹
         beyond it decays; twice that band costs 20 % more on the 13-car set between power
-        cars for the same steps), at most n_states − 1 (the whole matrix).
+        cars for the same steps), at most :data:`JACOBIAN_BAND` (the Newton iteration
+        converges as fast without the farther couplings) and n_states − 1 (the whole
+        matrix).
     acceleration : float
         dV/dt [m/s²] of a speed ramp V(t) = max(V0 + a t, V_min) (0: constant speed; the rig's
         deceleration runs). The speed enters the creepages, the wheels' spin, the frame loads
@@ -399,6 +411,16 @@ class TopologySystem:
     coordinates of their element (``arrays["pos_q"]``, ``["pos_v"]``, ``["pos_s"]``), so that
     the Jacobian is banded.
     """
+
+    max_order = 3
+    """Highest BDF order of CVODE on this kernel when :func:`~raildyn.simulation.integrate.
+    integrate` is not given one (rtol ≥ 1e-8; the Talgo kernel's runs keep order 2). Order 3,
+    the highest whose stability region holds nearly the whole left half-plane (A(86°)), takes
+    12–23 % fewer steps than order 2 on every topology run measured, and orders 4–5 hardly
+    fewer than 3: the 13-car set between power cars over the first 6 s of the R 1500 m curve
+    3 492 steps at order 3 against 4 150 at order 2 (3 471 at order 5), on 10 s of straight
+    track at 25 m/s 766 against 994; the TGV-like set at 60 m/s, 5 s of straight, 9 128
+    against 10 321; the Cooperrider car at 40 m/s 10 150 against 12 297."""
 
     def __init__(self, model, track, speed, *, contact="table", creep_law=None,
                  nonlinear=None, rear_position=0.0, solid=None, irregularities=None,
@@ -747,7 +769,7 @@ class TopologySystem:
         row_state = np.concatenate([pos_v, pos_s[:ns]])
         reach = max([abs(int(row_state[r]) - c) for c in range(n) for r in pattern[c]] + [1])
         if jacobian_band is None:
-            hb = min(n - 1, reach)
+            hb = min(n - 1, reach, JACOBIAN_BAND)
         else:
             if not (isinstance(jacobian_band, (int, np.integer)) and jacobian_band >= 1):
                 raise InputError("jacobian_band", f"got {jacobian_band!r}; expected an "
