@@ -82,9 +82,7 @@ def integrate(system: NonlinearSystem, x0, t_end: float, *, method: str = "cvode
     unstable for h|λ| of order 1, so that at orders up to 5 CVODE (whose stability-limit
     detection scikit-sundae does not expose) takes steps limited by stability; the demo
     needs about 15 % fewer right-hand-side calls at order 2. At tight tolerances accuracy
-    limits the steps and the higher orders are much cheaper. A system may declare its own
-    order for ``rtol`` ≥ 1e-8 (attribute ``max_order``: the topology kernel's 3, measured in
-    :attr:`raildyn.simulation.topology_system.TopologySystem.max_order`).
+    limits the steps and the higher orders are much cheaper.
 
     ``backend`` (CVODE only): ``"direct"`` drives SUNDIALS through
     :mod:`raildyn.simulation.cvode_direct` (compiled callbacks, no Python between output
@@ -108,7 +106,7 @@ def integrate(system: NonlinearSystem, x0, t_end: float, *, method: str = "cvode
     if method not in METHODS:
         raise InputError("method", f"got {method!r}; expected one of {', '.join(METHODS)}")
     if max_order is None:
-        max_order = getattr(system, "max_order", 2) if rtol >= 1e-8 else 5
+        max_order = 2 if rtol >= 1e-8 else 5
     if not (isinstance(max_order, (int, np.integer)) and 1 <= max_order <= 5):
         raise InputError("max_order", f"got {max_order!r}; expected an integer BDF order "
                          "from 1 to 5")

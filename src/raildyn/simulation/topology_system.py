@@ -412,16 +412,6 @@ class TopologySystem:
     the Jacobian is banded.
     """
 
-    max_order = 3
-    """Highest BDF order of CVODE on this kernel when :func:`~raildyn.simulation.integrate.
-    integrate` is not given one (rtol ≥ 1e-8; the Talgo kernel's runs keep order 2). Order 3,
-    the highest whose stability region holds nearly the whole left half-plane (A(86°)), takes
-    12–23 % fewer steps than order 2 on every topology run measured, and orders 4–5 hardly
-    fewer than 3: the 13-car set between power cars over the first 6 s of the R 1500 m curve
-    3 492 steps at order 3 against 4 150 at order 2 (3 471 at order 5), on 10 s of straight
-    track at 25 m/s 766 against 994; the TGV-like set at 60 m/s, 5 s of straight, 9 128
-    against 10 321; the Cooperrider car at 40 m/s 10 150 against 12 297."""
-
     def __init__(self, model, track, speed, *, contact="table", creep_law=None,
                  nonlinear=None, rear_position=0.0, solid=None, irregularities=None,
                  jacobian_band=None, linear_contact=None, gravity=None, acceleration=0.0,
