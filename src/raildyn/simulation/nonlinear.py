@@ -95,7 +95,7 @@ from ..track.alignment import angles_by_distance_into
 _ppoly_into = numba.njit(cache=True)(evaluate_ppoly_uniform_into)
 
 __all__ = ["rhs_core", "record_core", "nishimura_air_spring", "band_cholesky", "band_solve",
-           "DIAG_WHEEL", "DIAG_RODAL", "LAW_IDS"]   # LAW_IDS: the creep laws by number (raildyn.contact.creep)
+           "irregular_contact_geometry", "DIAG_WHEEL", "DIAG_RODAL", "LAW_IDS"]   # LAW_IDS: the creep laws by number (raildyn.contact.creep)
 
 # Columns of the per-wheel diagnostics array (n_rodales, 2, len(DIAG_WHEEL)); wheel 0 left, 1 right.
 DIAG_WHEEL = ("Q", "Y", "N", "contact_angle", "xi", "eta", "spin", "X", "T", "M", "a", "b")
@@ -308,6 +308,97 @@ def _rail_constraint(hL, hL1, hL2, hR, hR1, hR2, udL, udR, yLdd, yRdd, zL, zR, z
     return w, th, w1, th1, w2, th2, wd, thd, aw, ath
 
 
+@numba.njit(cache=True, inline="always")
+def irregular_contact_geometry(ival, ider, gval, gder, gvalR, gderR, uc, ucd, rate, r0, e0,
+                               mode, tab_x0, tab_dx, tab_c, w_uu, kappa):
+    """A running gear's rigid-contact geometry on irregular track (the rails' splines already
+    evaluated under it), for both nonlinear kernels.
+
+    Each wheel's side of the contact table is read at its displacement relative to its own
+    rail (:func:`_rail_constraint`), the cross level rolls the rail cross-section by
+    θc = (z_L − z_R)/(2 e0) and tilts both rail heads (the lift θc u_rel).
+
+    Parameters
+    ----------
+    ival, ider : ndarray (8,)
+        The rails' spline values and s-derivatives at the gear's distance
+        (:mod:`raildyn.simulation.excitation`: y_L, y_R, z_L, z_R [m], then their slopes).
+    gval, gder, gvalR, gderR : ndarray (19,)
+        Work rows: filled with the left wheel's and the right wheel's table lookups
+        (``mode`` 0).
+    uc, ucd : float
+        Lateral displacement [m] and velocity [m/s] of the gear from the (kinked) track
+        centre line.
+    rate : float
+        V [m/s] (0: a standing train, whose rails have no rates).
+    r0, e0 : float
+        Nominal rolling radius and half distance of the contact points [m].
+    mode : int
+        0 contact table (``tab_x0``, ``tab_dx``, ``tab_c``), 1 Joly (``w_uu`` [1/m],
+        ``kappa`` [rad/m]).
+
+    Returns
+    -------
+    w, th, w1, th1, w2, th2, wd, thd, aw, ath, uL, uR, zLd, zRd, thc, thcd, urel
+        The lift w and roll θ, their first and second u-derivatives, rates and the
+        acceleration terms of :func:`_rail_constraint` (cross level included); the lookups
+        uL, uR [m]; the rails' vertical rates [m/s]; θc [rad], θ̇c [rad/s]; u_rel = u − y_a
+        + r0 θc [m].
+    """
+    yLd = rate * ider[0]
+    yRd = rate * ider[1]
+    zLd = rate * ider[2]
+    zRd = rate * ider[3]
+    yLdd = rate * rate * ider[4]
+    yRdd = rate * rate * ider[5]
+    zLdd = rate * rate * ider[6]
+    zRdd = rate * rate * ider[7]
+    # the cross level rolls the rail cross-section by θc = (z_L − z_R)/(2 e0): the
+    # wheelset centre, r0 above the rail plane, sits r0 θc to the low side of the
+    # rails' own lateral coordinate (the table's u is measured in the rail plane)
+    thc = 0.5 * (ival[2] - ival[3]) / e0
+    thcd = 0.5 * (zLd - zRd) / e0
+    thcdd = 0.5 * (zLdd - zRdd) / e0
+    uL = uc - ival[0] + r0 * thc
+    uR = uc - ival[1] + r0 * thc
+    udL = ucd - yLd + r0 * thcd
+    udR = ucd - yRd + r0 * thcd
+    yLdd -= r0 * thcdd
+    yRdd -= r0 * thcdd
+    # each wheel's side of the contact at its own rail: left-wheel quantities at
+    # u − y_L, right-wheel ones at u − y_R (see _rail_constraint)
+    if mode == 0:
+        _ppoly_into(gval, gder, tab_x0, tab_dx, tab_c, uL)
+        _ppoly_into(gvalR, gderR, tab_x0, tab_dx, tab_c, uR)
+        wL = gval[_W] + e0 * gval[_TH]
+        wL1 = gval[_W1] + e0 * gval[_TH1]
+        wL2 = gder[_W1] + e0 * gder[_TH1]
+        wR = gvalR[_W] - e0 * gvalR[_TH]
+        wR1 = gvalR[_W1] - e0 * gvalR[_TH1]
+        wR2 = gderR[_W1] - e0 * gderR[_TH1]
+    else:
+        # Joly: Γw ± e0 Γθ = ½ w_uu u² ± e0 κ u per side
+        wL = 0.5 * w_uu * uL * uL + e0 * kappa * uL
+        wL1 = w_uu * uL + e0 * kappa
+        wL2 = w_uu
+        wR = 0.5 * w_uu * uR * uR - e0 * kappa * uR
+        wR1 = w_uu * uR - e0 * kappa
+        wR2 = w_uu
+    w, th, w1, th1, w2, th2, wd, thd, aw, ath = _rail_constraint(
+        wL, wL1, wL2, wR, wR1, wR2, udL, udR, yLdd, yRdd, ival[2], ival[3], zLd, zRd,
+        zLdd, zRdd, e0)
+    # ... and tilts both rail heads by θc: each side's lift gains θc u_rel, so w gains
+    # θc u_rel (θ does not) — the weight's component down the rolled rail plane, the
+    # linear model's −W θc (docs/linear_response.md); u_rel = u − y_a + r0 θc
+    urel = uc - 0.5 * (ival[0] + ival[1]) + r0 * thc
+    ureld = 0.5 * (udL + udR)
+    w += thc * urel
+    w1 += thc
+    wd += thc * ureld + thcd * urel
+    aw += thcdd * urel + 2.0 * thcd * ureld - thc * 0.5 * (yLdd + yRdd)
+    return w, th, w1, th1, w2, th2, wd, thd, aw, ath, uL, uR, zLd, zRd, thc, thcd, urel
+
+
 # ---------------------------------------------------------------------------------------------
 # the right-hand side
 
@@ -480,8 +571,6 @@ def _forces(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, track
         # constraint functions
         uL = uc
         uR = uc
-        udL = ucd
-        udR = ucd
         zLd = 0.0
         zRd = 0.0
         aw = 0.0
@@ -500,58 +589,10 @@ def _forces(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, track
             if j == n - 1:
                 ya_end1 = 0.5 * (ival[0] + ival[1])
                 ya1_end1 = 0.5 * (ider[0] + ider[1])
-            rate = 0.0 if static else V
-            yLd = rate * ider[0]
-            yRd = rate * ider[1]
-            zLd = rate * ider[2]
-            zRd = rate * ider[3]
-            yLdd = rate * rate * ider[4]
-            yRdd = rate * rate * ider[5]
-            zLdd = rate * rate * ider[6]
-            zRdd = rate * rate * ider[7]
-            # the cross level rolls the rail cross-section by θc = (z_L − z_R)/(2 e0): the
-            # wheelset centre, r0 above the rail plane, sits r0 θc to the low side of the
-            # rails' own lateral coordinate (the table's u is measured in the rail plane)
-            thc = 0.5 * (ival[2] - ival[3]) / e0
-            thcd = 0.5 * (zLd - zRd) / e0
-            thcdd = 0.5 * (zLdd - zRdd) / e0
-            uL = uc - ival[0] + r0 * thc
-            uR = uc - ival[1] + r0 * thc
-            udL = ucd - yLd + r0 * thcd
-            udR = ucd - yRd + r0 * thcd
-            yLdd -= r0 * thcdd
-            yRdd -= r0 * thcdd
-            # each wheel's side of the contact at its own rail: left-wheel quantities at
-            # u − y_L, right-wheel ones at u − y_R (see _rail_constraint)
-            if mode == 0:
-                _ppoly_into(gval, gder, tab_x0, tab_dx, tab_c, uL)
-                _ppoly_into(gvalR, gderR, tab_x0, tab_dx, tab_c, uR)
-                wL = gval[_W] + e0 * gval[_TH]
-                wL1 = gval[_W1] + e0 * gval[_TH1]
-                wL2 = gder[_W1] + e0 * gder[_TH1]
-                wR = gvalR[_W] - e0 * gvalR[_TH]
-                wR1 = gvalR[_W1] - e0 * gvalR[_TH1]
-                wR2 = gderR[_W1] - e0 * gderR[_TH1]
-            else:
-                # Joly: Γw ± e0 Γθ = ½ w_uu u² ± e0 κ u per side
-                wL = 0.5 * fp[10] * uL * uL + e0 * fp[9] * uL
-                wL1 = fp[10] * uL + e0 * fp[9]
-                wL2 = fp[10]
-                wR = 0.5 * fp[10] * uR * uR - e0 * fp[9] * uR
-                wR1 = fp[10] * uR - e0 * fp[9]
-                wR2 = fp[10]
-            w, th, w1, th1, w2, th2, wd, thd, aw, ath = _rail_constraint(
-                wL, wL1, wL2, wR, wR1, wR2, udL, udR, yLdd, yRdd, ival[2], ival[3], zLd, zRd,
-                zLdd, zRdd, e0)
-            # ... and tilts both rail heads by θc: each side's lift gains θc u_rel, so w gains
-            # θc u_rel (θ does not) — the weight's component down the rolled rail plane, the
-            # linear model's −W θc (docs/linear_response.md); u_rel = u − y_a + r0 θc
-            urel = uc - 0.5 * (ival[0] + ival[1]) + r0 * thc
-            ureld = 0.5 * (udL + udR)
-            w += thc * urel
-            w1 += thc
-            wd += thc * ureld + thcd * urel
-            aw += thcdd * urel + 2.0 * thcd * ureld - thc * 0.5 * (yLdd + yRdd)
+            (w, th, w1, th1, w2, th2, wd, thd, aw, ath, uL, uR, zLd, zRd, thc, thcd,
+             urel) = irregular_contact_geometry(ival, ider, gval, gder, gvalR, gderR, uc,
+                                                ucd, 0.0 if static else V, r0, e0, mode,
+                                                tab_x0, tab_dx, tab_c, fp[10], fp[9])
             wpsi = 0.0
             if mode == 1:
                 w += 0.5 * fp[11] * psi * psi
