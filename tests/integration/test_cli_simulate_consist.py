@@ -34,9 +34,24 @@ def test_consist_file_json_summary_and_outputs(capsys, tmp_path):
     assert (tmp_path / "simulation_wheel_forces.png").stat().st_size > 1000
 
 
-def test_consist_on_irregular_track_is_a_one_line_error(capsys):
+def test_consist_on_irregular_track_records_the_rails_under_its_wheelsets(capsys, tmp_path):
+    """The Cooperrider car 0.6 s at 30 m/s on the B176-high straight (the topology kernel
+    over irregular track): the run completes and the Dataset's rails under each wheelset are
+    the track file's irregularities faded in over 50 m ahead of the leading wheelset
+    (raildyn.simulation.excitation.faded), at the wheelset's own distance (1e-12 m)."""
+    from raildyn.simulation.excitation import faded, rail_positions
+    from raildyn.track.spec import load_track
     rc = main(["simulate", str(EX / "cooperrider_car.toml"), "--track",
-               str(EX / "straight_irregular_b176_high.toml"), "--speed", "30", "--json"])
-    assert rc == 2
-    err = capsys.readouterr().err.strip()
-    assert "irregularities" in err and "topology kernel" in err and "\n" not in err
+               str(EX / "straight_irregular_b176_high.toml"), "--speed", "30", "--t-end",
+               "0.6", "--output-rate", "50", "--out", str(tmp_path), "--json"])
+    assert rc == 0, capsys.readouterr().err
+    assert json.loads(capsys.readouterr().out)["status"] == "completed"
+    ds = Simulation.from_netcdf(tmp_path / "simulation.nc").dataset
+    rails = ds["rail_position"].values                 # (time, wheelset, channel)
+    assert np.max(np.abs(rails[-1])) > 1e-4            # the irregularities reached the wheels
+    irr = load_track(EX / "straight_irregular_b176_high.toml").irregularities
+    station = dict(zip(ds["body"].values, ds["body_station"].values))
+    x = np.array([float(station[name]) for name in ds["running_gear_body"].values])
+    s = x[None, :] + 30.0 * ds.time.values[:, None]
+    expected = rail_positions(faded(irr, float(x.max()), 50.0), s)
+    np.testing.assert_allclose(rails, expected, rtol=0, atol=1e-12)

@@ -497,13 +497,13 @@ def test_refusals_name_the_option():
         TopologySystem(model, straight_track(), V, irregularities=object())
     with pytest.raises(InputError, match="contact"):
         TopologySystem(model, straight_track(), V, contact="elastic")
-    kink = parse_track({"name": "kink", "gauge": 1.435, "contact_distance": 1.5,
-                        "friction": 0.3, "rails": {"profile": "UIC60", "inclination": "1/40"},
-                        "segments": [{"type": "straight", "length": 2000.0}],
-                        "perturbation": {"kind": "kink", "amplitude": 0.005, "position": 100.0,
-                                         "length": 10.0}})
-    with pytest.raises(InputError, match="kink"):
-        TopologySystem(model, kink, V)
+    # irregularities that do not cover the running gears are refused (a kink is taken:
+    # tests/validation/test_topology_kernel_inputs.py)
+    from raildyn.track.irregularities import Irregularities
+    s = np.arange(100.0, 500.0, 0.5)
+    short = Irregularities(s, 0 * s, 0 * s, 0 * s, 0 * s, "short")
+    with pytest.raises(InputError, match="irregularities.distance"):
+        TopologySystem(model, straight_track(), V, irregularities=short)
     raw = tomllib.loads((EXAMPLES / "talgo_like_5.toml").read_text())
     ic = raw["intercar_types"]["standard"]
     for key in ("yaw_stiffness", "yaw_damping"):

@@ -123,7 +123,7 @@ def simulate(train, track, speed=None, alat=None, t_end=None, *, method="cvode",
         A Talgo set runs on its own kernel (:mod:`raildyn.simulation.nonlinear`); a consist
         (bogie cars, Jakobs sets, power cars) or a model built from a topology on the
         topology kernel (:mod:`raildyn.simulation.topology_run`, outputs of
-        :mod:`raildyn.simulation.topology_output`; no irregularities yet).
+        :mod:`raildyn.simulation.topology_output`).
     track : Track or path
     speed : float, optional
         V [m/s]; or
@@ -151,13 +151,14 @@ def simulate(train, track, speed=None, alat=None, t_end=None, *, method="cvode",
         State vector to start from instead of the static equilibrium on straight track.
     irregularities : "track", Irregularities or None
         Track irregularities (:class:`raildyn.track.irregularities.Irregularities`), seen by
-        every wheel at its own position (:mod:`raildyn.simulation.excitation`); they must
+        every wheel at its own position (:mod:`raildyn.simulation.excitation`; on the
+        topology kernel also by the elements anchored to the track); they must
         cover the distances the running gears pass over. ``"track"`` (default): the track
         file's ``[irregularities]`` (a perfect track when it has none); ``None``: a perfect
         track whatever the file says.
     irregularity_fade_in : float
         The irregularities are faded in over this distance [m] ahead of the leading
-        coupling's starting position (:func:`raildyn.simulation.excitation.faded`; zero
+        coupling's (a consist's: the leading running gear's) starting position (:func:`raildyn.simulation.excitation.faded`; zero
         under the standing train, so that the run starts from its static equilibrium without
         a start transient); 0: a step there.
     sensors : list of Sensor, optional
@@ -190,7 +191,8 @@ def simulate(train, track, speed=None, alat=None, t_end=None, *, method="cvode",
                                  method=method, output_rate=rate, events=events,
                                  creep_law=creep_law, contact=contact, progress=progress,
                                  rtol=rtol, atol=atol, initial_state=initial_state,
-                                 irregularities=irregularities, sensors=sensors)
+                                 irregularities=irregularities, sensors=sensors,
+                                 irregularity_fade_in=irregularity_fade_in)
     from .limits import check_curve_negotiation
     check_curve_negotiation(train, track)                            # before any model is built
     v = resolve_speed(track, speed, alat, train.options.gravity)   # checks the track rules

@@ -30,7 +30,7 @@ from ..track.irregularities import Irregularities
 from .nonlinear import N_RAIL_COLUMNS
 
 __all__ = ["RAIL_CHANNELS", "rail_spline", "check_coverage", "is_zero", "rail_positions",
-           "add_rail_positions", "faded", "faded_for"]
+           "add_rail_positions", "faded", "faded_for", "faded_from"]
 
 RAIL_CHANNELS = ("y_left", "y_right", "z_left", "z_right")
 """Per-rail positions in the kernel's column order [m] (y + left, z + up)."""
@@ -143,8 +143,17 @@ def faded(irregularities: Irregularities, start: float, length: float) -> Irregu
 def faded_for(train, irregularities, fade_in: float):
     """``irregularities`` checked and :func:`faded` in over ``fade_in`` [m] ahead of the
     leading coupling of ``train`` at t = 0 (rear coupling at s = 0); None stays None."""
-    import math
     from ..track.kinematics import coupling_offsets
+    if irregularities is None:
+        return None
+    front = float(coupling_offsets([car.length for car in train.cars])[-1])
+    return faded_from(irregularities, front, fade_in)
+
+
+def faded_from(irregularities, front: float, fade_in: float):
+    """``irregularities`` checked and :func:`faded` in over ``fade_in`` [m] from ``front``
+    [m] (the leading running gear at t = 0); None stays None."""
+    import math
     if irregularities is None:
         return None
     if not isinstance(irregularities, Irregularities):
@@ -154,5 +163,4 @@ def faded_for(train, irregularities, fade_in: float):
             math.isfinite(fade_in) and fade_in >= 0):
         raise InputError("irregularity_fade_in", f"got {fade_in!r}; expected a distance "
                          ">= 0 m")
-    front = float(coupling_offsets([car.length for car in train.cars])[-1])
-    return faded(irregularities, front, float(fade_in))
+    return faded(irregularities, float(front), float(fade_in))

@@ -71,9 +71,31 @@ in the Talgo kernel. Deviations from the Talgo kernel on curves (it measures the
 frames of their couplings): the car's frame loads are taken at its centre instead of as the
 mean over its two couplings (equal on arcs and on clothoids to first order in the cant).
 
-Not (yet) on this kernel: track irregularities and kinks, the Nishimura air spring, inter-car
-damper curves that are not straight lines (:class:`raildyn.simulation.topology_system.
-TopologySystem` refuses them); the cant offsets of ``roll = "track"`` markers away from their
+Track irregularities and kinks
+------------------------------
+As on the Talgo kernel (:mod:`raildyn.simulation.nonlinear`, whose module docstring states
+the laws; the code shared where it is geometry): every contact body reads the rails y_L, y_R,
+z_L, z_R (C² splines of :mod:`raildyn.simulation.excitation`) at its own distance, with their
+rates V d/ds and accelerations V² d²/ds²; each wheel's side of the contact table is read at
+its displacement relative to its own rail, the rails' heights lift and roll the body, the
+cross level rolls the rail cross-section
+(:func:`raildyn.simulation.nonlinear.irregular_contact_geometry`), so that the body's z, roll
+and their rates follow the rails (ẅ = Γw′ ü + a_w, θ̈ = Γθ′ ü + a_θ in the u equation and the
+normal-force rows) and the rails' vertical rates enter the creepages. The elements see the
+track inputs of the linear model's maps (:mod:`raildyn.model.elements`: local = J q + E r +
+E_slope r′, their velocity J q̇ + E_rate ṙ, built by each kind): r the alignment, level and
+cross level under each station (:func:`_track_inputs`), so that a ``roll = "track"`` marker
+rolls with the cant θc = c / (2 e0) under its body's station and an element anchored to the
+track (``track_restraint``, a spring to ``"track"``) follows the alignment (and its slope) and
+the level there. A kink of the track centre line y_k(s) (``[perturbation] kind = "kink"``)
+shifts the contact bodies' table lookups by −y_k and their lateral velocity by −V y_k′ and
+adds the forcing m_var V² y_k″, as the Talgo kernel does (docs/findings.md: its creepage is
+that of a laterally shaken rail); the elements do not see it. Without either, the kernel
+takes the code path it has without them.
+
+Not (yet) on this kernel: the Nishimura air spring, inter-car damper curves that are not
+straight lines (:class:`raildyn.simulation.topology_system.TopologySystem` refuses them);
+the cant offsets of ``roll = "track"`` markers away from their
 body's station (none in the shipped builders: the Talgo rodal's marker sits at its station).
 A body's own stiffness (the carbody gravitational-roll option, −m g h) is a linear element
 on its roll (the Talgo kernel: m g h sin φ with the frame's specific force; equal to first
@@ -98,7 +120,13 @@ from ..contact.hertz import hertz_contact_nb
 from ..contact.kalker import kalker_coefficients_nb
 from ..model.kind_laws import element_law
 from ..track.alignment import angles_by_distance_into
-from .nonlinear import _ppoly_into, band_cholesky, band_solve
+from .nonlinear import (
+    _kink,
+    _ppoly_into,
+    band_cholesky,
+    band_solve,
+    irregular_contact_geometry,
+)
 
 __all__ = ["DIAG_BODY", "DIAG_WHEEL", "LAYOUT", "KernelData", "KernelStruct", "jacobian",
            "kernel_struct", "record", "rhs"]
@@ -248,6 +276,29 @@ LAYOUT = (
                  "where the inputs are unchanged, 0 neither")),
     ("w_ckey", "(n_ct, 8) Jacobian: contact body inputs u, u̇, ψ, ψ̇, F_z, F_φ, F_z, F_φ (reaction)"),
     ("w_cout", "(n_ct, 3) Jacobian: contact body generalised forces on u, ψ and lift-offs"),
+    # track irregularities and kink (module docstring, "Track irregularities and kinks")
+    ("has_irr", "1: track irregularities (the rails' splines irr_c), 0: a perfect track"),
+    ("irr_x0", "irregularities: first grid distance [m]"),
+    ("irr_dx", "irregularities: grid step [m]"),
+    ("irr_c", ("irregularities: cubic coefficients (4, n, 8) of y_L, y_R, z_L, z_R [m] and "
+               "their s-derivatives (raildyn.simulation.excitation.rail_spline)")),
+    ("has_kink", "1: a kink of the track centre line under the contact bodies"),
+    ("kink_amp", "kink: amplitude A [m]"),
+    ("kink_pos", "kink: distance where it starts [m]"),
+    ("kink_len", "kink: length [m]"),
+    ("st_x", "position along the train of each station's track inputs [m] (length ≥ 1)"),
+    ("e_ptr", "CSR row pointers of the local rows' track-input terms (n_rows + 1)"),
+    ("e_inp", "input of each term: 3 × station + channel (alignment, level, cross level)"),
+    ("e_val", "coefficient of the input in the deflection (the element's E)"),
+    ("e_slope", "coefficient of the input's slope d/ds in the deflection (E_slope) [m]"),
+    ("e_rate", "coefficient of the input's rate in the local velocity (E_rate, else E)"),
+    ("w_inp", "(3, n_inputs ≥ 1) track inputs r [m], slopes r′ [-], rates ṙ [m/s]"),
+    ("w_rail", ("(n_ct, 9) contact body on the rails: a_w, a_θ (ẅ = Γw′ ü + a_w), lateral "
+                "velocity for the creepages, ż_L, ż_R, table lookups u_L, u_R, u relative to "
+                "the rails, V² y_k″ of the kink")),
+    ("w_ival", "rails' spline values (8)"), ("w_ider", "rails' spline derivatives (8)"),
+    ("w_gvalR", "right wheel's table values (19)"),
+    ("w_gderR", "right wheel's table derivatives (19)"),
 )
 
 KernelData = namedtuple("KernelData", [name for name, _ in LAYOUT])
@@ -397,6 +448,127 @@ def _contact_geometry(D, c, u, ud, psi):
             D.kappa * u, D.kappa, 0.0, D.w_psipsi * psi)
 
 
+@numba.njit(cache=True, inline="always")
+def _row_inputs(D, row, s, sd):
+    """Deflection ``s`` and rate ``sd`` of local row ``row`` with its track-input terms
+    E r + E_slope r′ and E_rate ṙ added (the element's maps, :mod:`raildyn.model.elements`;
+    the inputs of :func:`_track_inputs`)."""
+    inp = D.w_inp
+    for k in range(D.e_ptr[row], D.e_ptr[row + 1]):
+        i = D.e_inp[k]
+        s += D.e_val[k] * inp[0, i] + D.e_slope[k] * inp[1, i]
+        sd += D.e_rate[k] * inp[2, i]
+    return s, sd
+
+
+@numba.njit(cache=True)
+def _track_inputs(t, D, static):
+    """The track inputs r of every station (alignment y_a = (y_L + y_R)/2, level
+    z_v = (z_L + z_R)/2, cross level c = z_L − z_R [m]: the linear model's channels,
+    :data:`raildyn.model.track_inputs.INPUT_CHANNELS`) at its own distance
+    s = s_rear + x_station + ∫V dt, their slopes d/ds and rates V d/ds (zero for a standing
+    train, ``static``), into ``D.w_inp``."""
+    V, dist = _speed(D, t)
+    rate = 0.0 if static else V
+    iv = D.w_ival
+    idr = D.w_ider
+    inp = D.w_inp
+    for k in range(D.st_x.shape[0]):
+        _ppoly_into(iv, idr, D.irr_x0, D.irr_dx, D.irr_c, D.s_rear + D.st_x[k] + dist)
+        ya1 = 0.5 * (idr[0] + idr[1])
+        zv1 = 0.5 * (idr[2] + idr[3])
+        c1 = idr[2] - idr[3]
+        inp[0, 3 * k] = 0.5 * (iv[0] + iv[1])
+        inp[0, 3 * k + 1] = 0.5 * (iv[2] + iv[3])
+        inp[0, 3 * k + 2] = iv[2] - iv[3]
+        inp[1, 3 * k] = ya1
+        inp[1, 3 * k + 1] = zv1
+        inp[1, 3 * k + 2] = c1
+        inp[2, 3 * k] = rate * ya1
+        inp[2, 3 * k + 1] = rate * zv1
+        inp[2, 3 * k + 2] = rate * c1
+
+
+@numba.njit(cache=True)
+def _rail_geometry(t, D, static):
+    """The contact bodies on irregular or kinked track (the Talgo kernel's laws): each body's
+    lateral displacement from the kinked centre line u − y_k (y_k, y_k′, y_k″ of
+    :func:`raildyn.simulation.nonlinear._kink` at the body's distance); on irregular track
+    each wheel's side of the table read at its own rail and the rails' heights lifting and
+    rolling the body (:func:`raildyn.simulation.nonlinear.irregular_contact_geometry`). It
+    overwrites the perfect-track geometry of the contact bodies (their z, roll and rates in
+    b, ḃ, their ``w_ct`` rows) and fills their ``w_rail`` rows."""
+    V = _speed(D, t)[0]
+    b = D.w_b
+    bd = D.w_bd
+    ps = D.w_ps
+    if D.has_irr == 1:
+        _track_inputs(t, D, static)
+    for c in range(D.n_ct):
+        bi = D.ct_body[c]
+        dof = D.body_dof[bi]
+        u = b[dof[0]]
+        ud = bd[dof[0]]
+        psi = b[dof[4]]
+        s = ps[D.body_pt[bi]]
+        yk = 0.0
+        yk1 = 0.0
+        yk2 = 0.0
+        if D.has_kink == 1:
+            yk, yk1, yk2 = _kink(s, D.kink_amp, D.kink_pos, D.kink_len)
+        uc = u - yk
+        ucd = ud - V * yk1
+        ct = D.w_ct[c]
+        rl = D.w_rail[c]
+        if D.has_irr == 1:
+            _ppoly_into(D.w_ival, D.w_ider, D.irr_x0, D.irr_dx, D.irr_c, s)
+            (w, th, w1, th1, w2, th2, wd, thd, aw, ath, uL, uR, zLd, zRd, _, _,
+             urel) = irregular_contact_geometry(D.w_ival, D.w_ider, D.w_gval, D.w_gder,
+                                                D.w_gvalR, D.w_gderR, uc, ucd,
+                                                0.0 if static else V, D.r0, D.e0, D.mode,
+                                                D.tab_x0, D.tab_dx, D.tab_c, D.w_uu, D.kappa)
+            wpsi = 0.0
+            if D.mode == 1:
+                w += 0.5 * D.w_psipsi * psi * psi
+                wpsi = D.w_psipsi * psi
+            uout = urel
+        else:
+            w, w1, w2, th, th1, th2, wpsi = _contact_geometry(D, c, uc, ucd, psi)
+            wd = w1 * ucd
+            thd = th1 * ucd
+            aw = w2 * ucd * ucd
+            ath = th2 * ucd * ucd
+            uL = uc
+            uR = uc
+            zLd = 0.0
+            zRd = 0.0
+            uout = uc
+        b[dof[1]] = w
+        b[dof[2]] = th
+        bd[dof[1]] = wd
+        bd[dof[2]] = thd
+        ct[2] = w1
+        ct[3] = w2
+        ct[4] = th1
+        ct[5] = th2
+        ct[6] = wpsi
+        ct[7] = D.body_mass[bi] * w1 * w1 + D.body_inertia[bi, 0] * th1 * th1
+        if D.mode == 0:
+            for k in range(_NKEEP):
+                # the left wheel's columns (even k) from its lookup, the right wheel's from its
+                ct[8 + k] = D.w_gvalR[_KEEP[k]] if (k % 2 == 1 and D.has_irr == 1) \
+                    else D.w_gval[_KEEP[k]]
+        rl[0] = aw
+        rl[1] = ath
+        rl[2] = ucd
+        rl[3] = zLd
+        rl[4] = zRd
+        rl[5] = uL
+        rl[6] = uR
+        rl[7] = uout
+        rl[8] = V * V * yk2
+
+
 @numba.njit(cache=True)
 def _forces(t, x, D, static, want_diag, xdot):
     """Generalised forces Q (``D.w_Q``) and internal-state rates (``w_sdot``) at (t, x);
@@ -520,6 +692,8 @@ def _forces(t, x, D, static, want_diag, xdot):
         if D.mode == 0:
             for k in range(_NKEEP):
                 ct[8 + k] = D.w_gval[_KEEP[k]]
+    if D.has_irr == 1 or D.has_kink == 1:
+        _rail_geometry(t, D, static)        # overwrites the contact bodies' z, roll, w_ct
     F = D.w_F
     # bodies: frame loads, inertia of the offsets' accelerations, spinning wheels
     for bi in range(body_pt.shape[0]):
@@ -567,6 +741,8 @@ def _forces(t, x, D, static, want_diag, xdot):
                 if pr >= 0:
                     s += val * w_delta[pr, l_dof[k]]
                     sd += val * w_deltad[pr, l_dof[k]]
+            if D.has_irr == 1:
+                s, sd = _row_inputs(D, row, s, sd)
             d[li] = s - l_d0[row]
             dd[li] = sd
         element_law(el_law[e], d, dd, m, par, el_par[e], w_s, el_state[e], f,
@@ -653,6 +829,12 @@ def _contact_forces(t, D, c, want_diag, xdot, static):
             key[7] = Fr[ir]
     # through the eliminated z, φ (Γ′) and the velocity terms
     qu = w1 * F[iz] + th1 * F[ir] - (mr * w1 * w2 + Ixr * th1 * th2) * ud * ud
+    rails = D.has_irr == 1 or D.has_kink == 1
+    rl = D.w_rail[c]
+    if rails:
+        # ẅ = Γw′ ü + a_w, θ̈ = Γθ′ ü + a_θ on the rails (their rates in a_w, a_θ), and the
+        # kink's forcing m_var V² y_k″ (the Talgo kernel's terms)
+        qu = w1 * F[iz] + th1 * F[ir] - (mr * w1 * rl[0] + Ixr * th1 * rl[1]) + ct[7] * rl[8]
     qpsi = wpsi * F[iz]
     uddc = 0.0
     if want_diag < 0:
@@ -661,18 +843,28 @@ def _contact_forces(t, D, c, want_diag, xdot, static):
     # vertical and roll rows of the eliminated w, θ (multipliers, eq. 5.19)
     Rw = mr * (w2 * ud * ud + w1 * uddc) - (F[iz] + Fr[iz])
     Rt = Ixr * (th2 * ud * ud + th1 * uddc) - (F[ir] + Fr[ir])
+    if rails:
+        if want_diag < 0:
+            uddc -= rl[8]               # ü relative to the kinked centre line
+        Rw = mr * (rl[0] + w1 * uddc) - (F[iz] + Fr[iz])
+        Rt = Ixr * (rl[1] + th1 * uddc) - (F[ir] + Fr[ir])
     wk = D.w_wk
     for wi in range(2):
         side = 1.0 if wi == 0 else -1.0
         o = 12 * wi
+        # on the rails (_rail_geometry): the wheel's lateral velocity, its rail's vertical
+        # rate subtracted (ẇ − ż_i) and its own table lookup u − y_i
+        ud_w = rl[2] if rails else ud
+        wd_w = wd - rl[3 + wi] if rails else wd
+        u_w = rl[5 + wi] if rails else u
         if D.mode == 0:
             # this body's table row, kept by the geometry pass (w_ct[c, 8:]: _KEEP columns)
             gam = ct[8 + wi]
             rr = ct[10 + wi]
             ee = ct[12 + wi]
             omega = V / D.spin_radius if solid == 1 else V / rr
-            xi, eta, sp = contact_creepages_nb(V, ud, psi, psid + azd, thd, gam, rr, ee, side,
-                                               omega, wd, th)
+            xi, eta, sp = contact_creepages_nb(V, ud_w, psi, psid + azd, thd, gam, rr, ee,
+                                               side, omega, wd_w, th)
             if solid == 0:
                 xi = 0.0
             ha1, hb1, _, _ = hertz_contact_nb(1.0, 0.5 * ct[14 + wi],
@@ -684,12 +876,12 @@ def _contact_forces(t, D, c, want_diag, xdot, static):
                 wk[oc], wk[oc + 1], wk[oc + 2], wk[oc + 3] = kalker_coefficients_nb(
                     ha1 / hb1, D.poisson)
         else:
-            gam = D.gamma0 + side * D.gamma_slope * u
-            rr = D.r0 + side * D.conicity * u
+            gam = D.gamma0 + side * D.gamma_slope * u_w
+            rr = D.r0 + side * D.conicity * u_w
             ee = D.e0
-            eta = (ud + D.r0 * thd) / V - psi
+            eta = (ud_w + D.r0 * thd) / V - psi
             sp = (psid + azd) / V - side * gam / D.r0
-            xi = -side * (D.conicity * u / D.r0 + D.e0 * (psid + azd) / V)
+            xi = -side * (D.conicity * u_w / D.r0 + D.e0 * (psid + azd) / V)
         gs = side * gam
         wk[o + 0] = gam
         wk[o + 1] = rr
@@ -817,7 +1009,7 @@ def _contact_forces(t, D, c, want_diag, xdot, static):
         D.diag_r[c, 1] = th
         D.diag_r[c, 2] = psi
         D.diag_r[c, 3] = V * V * ang[0, p] * math.cos(ax) + g * math.sin(ax)
-        D.diag_r[c, 4] = u
+        D.diag_r[c, 4] = rl[7] if rails else u
     for k in range(D.t_ptr[iy], D.t_ptr[iy + 1]):
         Q[D.t_idx[k]] += D.t_val[k] * qu
     for k in range(D.t_ptr[iw], D.t_ptr[iw + 1]):

@@ -9,7 +9,8 @@ track frame at its own station s_b = s_rear + x_b + V t. The Dataset
   yaw [rad] in its track frame (NaN for a dof the body does not have), with ``body_kind``
   and ``body_station`` (x along the train [m]) as coordinates;
 * per running gear (the contact bodies, dimension ``rodal`` for the summary's sake, rear to
-  front, named by ``running_gear_body``): lateral displacement relative to the rail u [m],
+  front, named by ``running_gear_body``): lateral displacement u [m] (in the track frame,
+  and relative to the rails: ``rodal_lateral_displacement_to_rail``, as a Talgo run's),
   vertical w [m], roll θ, yaw ψ = angle of attack [rad], a_nc at the gear [m/s²], ΣY and the
   Prud'homme limit 10 kN + P/3 [N] (:mod:`raildyn.contact.criteria`);
 * per wheel: Q, Y, N, contact angle, creepages, creep forces, Hertz semi-axes (the kernel's
@@ -143,6 +144,7 @@ def topology_dataset(system, run: dict, sensors=None):
         motion[:, names.index(body), BODY_DOFS.index(dof)] = b[:, i]
 
     gears = list(system.contact_bodies)
+    gear_y = [red.index[(name, "y")] for name in gears]
     s_gear = system.s0
     lead = float(np.max(s_gear))
     loads = np.asarray(system.model.axle_loads, float)
@@ -183,9 +185,13 @@ def topology_dataset(system, run: dict, sensors=None):
                            "degrees of freedom of every body in the track frame at its "
                            "station: y, z [m], roll, pitch, yaw [rad]; NaN: not a dof of "
                            "that body"),
-        "rodal_lateral_displacement": var(("time", "rodal"), R[:, :, 4], "m",
-                                          "running gear's lateral displacement u relative "
-                                          "to the rail"),
+        "rodal_lateral_displacement": var(("time", "rodal"), b[:, gear_y], "m",
+                                          "running gear's lateral displacement u in the "
+                                          "track frame at its station"),
+        "rodal_lateral_displacement_to_rail": var(("time", "rodal"), R[:, :, 4], "m",
+                                                  "u relative to the (perturbed) rail: "
+                                                  "u − y_a + r0 θc on irregular track, "
+                                                  "u − y_k on a kink (else u)"),
         "rodal_vertical_displacement": var(("time", "rodal"), R[:, :, 0], "m",
                                            "running gear's vertical w (contact constraint)"),
         "rodal_roll": var(("time", "rodal"), R[:, :, 1], "rad", "running gear's roll θ"),

@@ -6,8 +6,11 @@ straight (its rear, x = 0, at ``rear_position``), starts from its static equilib
 (solved), is integrated by :func:`raildyn.simulation.integrate.integrate` on the generic
 kernel (:class:`raildyn.simulation.topology_system.TopologySystem`, which declares its own
 stop events) and its outputs are recorded by :func:`raildyn.simulation.topology_output.
-topology_dataset`. Track irregularities are not on the topology kernel yet: it refuses them
-with its own message.
+topology_dataset`. Over track irregularities every contact body reads its own rails and the
+elements anchored to the track read the track under their stations (module docstring of
+:mod:`raildyn.simulation.topology_kernel`); they are faded in ahead of the leading running gear
+as on a Talgo set (:func:`raildyn.simulation.excitation.faded`), and the Dataset carries the
+rails under each running gear (``rail_position``).
 """
 
 from __future__ import annotations
@@ -49,9 +52,11 @@ def lateral_shift(system, x, amplitude: float) -> np.ndarray:
 
 def simulate_topology(description, track, *, speed, alat, t_end, method, output_rate, events,
                       creep_law, contact, progress, rtol, atol, initial_state, irregularities,
-                      sensors, rear_position=0.0):
+                      sensors, rear_position=0.0, irregularity_fade_in=50.0):
     """The topology path of :func:`raildyn.simulation.simulate` (same parameters, already
     checked there: ``track`` a Track, ``method``/``contact`` valid, ``output_rate`` a rate).
+    ``irregularity_fade_in`` [m]: the irregularities are faded in over this distance ahead of
+    the leading running gear's starting position (zero under the standing consist).
 
     Returns
     -------
@@ -74,7 +79,11 @@ def simulate_topology(description, track, *, speed, alat, t_end, method, output_
             raise InputError("irregularities", f"got {irregularities!r}; expected 'track', "
                              "an Irregularities object or None")
         irregularities = track.irregularities
-    # the topology kernel refuses irregularities itself (its message is passed through)
+    if irregularities is not None:
+        from .excitation import faded_from
+        stations = [b.x for b in model.reduction.topology.bodies if b.station is not None]
+        front = float(rear_position) + (max(stations) if stations else 0.0)
+        irregularities = faded_from(irregularities, front, irregularity_fade_in)
     system = TopologySystem(model, track, v, contact=contact, creep_law=creep_law,
                             rear_position=rear_position, irregularities=irregularities)
     check_train_fits(track, system.s0)
@@ -88,6 +97,11 @@ def simulate_topology(description, track, *, speed, alat, t_end, method, output_
     if t_end > t_max * (1 + 1e-9):
         raise InputError("t_end", f"got {t_end:g} s; at {v:.4g} m/s the leading running gear "
                          f"leaves the {track.length:g} m circuit after {t_max:.4g} s")
+    if system.irregularities is not None:
+        from .excitation import check_coverage
+        s_st = float(rear_position) + system.data.st_x
+        check_coverage(system.irregularities, float(min(s_st.min(), system.s0.min())),
+                       float(max(s_st.max(), system.s0.max()) + v * t_end))
     _check_output_size(system, t_end, output_rate)
     if initial_state is None:
         x0 = static_equilibrium(system, 0.0)
@@ -99,9 +113,15 @@ def simulate_topology(description, track, *, speed, alat, t_end, method, output_
         if x0.shape != (system.n_states,):
             raise InputError("initial_state", f"has shape {x0.shape}; expected "
                              f"({system.n_states},)")
+    if atol is None and system.has_irregularities:
+        from . import IRREGULAR_ATOL_FACTOR
+        from .integrate import _default_atol
+        atol = IRREGULAR_ATOL_FACTOR * _default_atol(system)
     run = integrate(system, x0, t_end, method=method, output_rate=output_rate, events=ev,
                     rtol=rtol, atol=atol, progress=progress)
     ds = topology_dataset(system, run, sensors)
+    from .excitation import add_rail_positions
+    ds = add_rail_positions(ds, system, run)
     ds.attrs["method"] = method
     ds.attrs["integrator_backend"] = run["backend"]
     ds.attrs["integrator_stats"] = ", ".join(f"{k}={val}" for k, val in

@@ -357,8 +357,13 @@ class TopologySystem:
     solid : tuple of bool, optional
         Per contact body (in body order): solid axle; default from the description's
         running gears when it has them, else ``body.kind == "wheelset"``.
-    irregularities : None
-        Not yet on this kernel (refused).
+    irregularities : Irregularities, optional
+        Track irregularities (:class:`raildyn.track.irregularities.Irregularities`), read by
+        every contact body at its own position and by the elements anchored to the track or
+        rolling with it, under their stations (module docstring of
+        :mod:`raildyn.simulation.topology_kernel`); they must cover the stations at t = 0.
+        None, or all channels zero: the perfect track (the kernel then runs exactly as
+        without). A kink (``track.perturbation.kind == "kink"``) is taken from the track.
     linear_contact : optional
         r0, e0, γ0 and Kalker's coefficients (``spec.train.LinearContact``); default
         ``model.description.contact``.
@@ -409,9 +414,6 @@ class TopologySystem:
         if red is None:
             raise InputError("model", "the topology kernel needs a model built from a topology "
                              "(model.reduction is None)")
-        if irregularities is not None:
-            raise InputError("irregularities", "track irregularities are not yet on the "
-                             "topology kernel; run without them or use the Talgo kernel")
         if contact not in CONTACT_MODELS:
             raise InputError("contact", f"got {contact!r}; expected one of "
                              f"{', '.join(CONTACT_MODELS)}")
@@ -427,10 +429,6 @@ class TopologySystem:
         if normal_passes not in (1, 2):
             raise InputError("normal_passes", f"got {normal_passes!r}; expected 1 or 2")
         desc = model.description
-        pert = getattr(track, "perturbation", None)
-        if pert is not None and pert.kind == "kink":
-            raise InputError("perturbation", "a kink in the track is not yet on the topology "
-                             "kernel; use the Talgo kernel or an initial displacement")
         ld = getattr(getattr(desc, "intercar", None), "longitudinal_dampers", None)
         if ld is not None:
             v, f = np.asarray(ld.velocities, float), np.asarray(ld.forces, float)
@@ -645,6 +643,8 @@ class TopologySystem:
             w_vec=np.zeros(nq), w_dm=np.zeros(max(n_ct, 1)),
             jac_contact_reuse=1, w_reuse=np.zeros(1, dtype=np.int64), w_ckey=np.zeros((max(n_ct, 1), 8)),
             w_cout=np.zeros((max(n_ct, 1), 3)))
+        f.update(self._track_input_fields(tab, len(L_rows), bodies, ct_names, track,
+                                          irregularities))
         missing = set(tk.KernelData._fields) ^ set(f)
         assert not missing, missing
         self.data = tk.KernelData(**f)
@@ -658,6 +658,81 @@ class TopologySystem:
                       "× the divergence limit"))
 
     # -- construction helpers ------------------------------------------------------------
+    def _track_input_fields(self, tab, n_rows, bodies, ct_names, track, irregularities):
+        """The kernel fields of the track irregularities and the kink (LAYOUT, "track
+        irregularities and kink"): the rails' splines, the stations' positions and every
+        local row's track-input terms (the E, E_slope, E_rate rows of its element as its kind
+        builds them, over the inputs r of the topology's stations); sets
+        ``self.irregularities`` (None on a perfect track)."""
+        from .excitation import check_coverage, is_zero, rail_spline
+        red = self.reduction
+        topo = red.topology
+        n_st = topo.n_stations
+        # each station's inputs are read where its running gear runs: the x of its contact
+        # body (else of a body of that station)
+        st_x = np.full(max(n_st, 1), np.nan)
+        for name in list(ct_names) + [b.name for b in topo.bodies]:
+            st = bodies[name].station
+            if st is not None and 0 <= st < n_st and np.isnan(st_x[st]):
+                st_x[st] = bodies[name].x
+        e_rows = [[] for _ in range(n_rows)]
+        row = 0
+        for conn, e in tab["elements"]:
+            m = len(e.local)
+            if e.F is not None and np.any(e.F):
+                raise ModelError(f"element {e.name!r}: a direct track-input force (F) is not "
+                                 "on the topology kernel")
+            if e.has_input:
+                zero = np.zeros((m, topo.n_inputs))
+                E = e.E if e.E is not None else zero
+                Es = e.E_slope if e.E_slope is not None else zero
+                Er = e.input_rate_map() if e.input_rate_map() is not None else zero
+                for i in range(m):
+                    for k in np.flatnonzero((E[i] != 0) | (Es[i] != 0) | (Er[i] != 0)):
+                        if np.isnan(st_x[k // 3]):
+                            raise ModelError(f"element {e.name!r} reads the track under "
+                                             f"station {k // 3}, which no body stands at")
+                        e_rows[row + i].append((int(k), float(E[i, k]), float(Es[i, k]),
+                                                float(Er[i, k])))
+            row += m
+        st_x[np.isnan(st_x)] = 0.0         # stations no element reads and no body stands at
+        e_ptr = np.zeros(n_rows + 1, dtype=np.int64)
+        for i, r in enumerate(e_rows):
+            e_ptr[i + 1] = e_ptr[i] + len(r)
+        terms = [t for r in e_rows for t in r]
+        irr_x0, irr_dx, irr_c = 0.0, 1.0, np.zeros((4, 1, 8))
+        self.irregularities = None
+        if irregularities is not None:
+            x0_irr, dx_irr, coeffs = rail_spline(irregularities)
+            xs = np.concatenate([st_x[:n_st], [bodies[n].x for n in ct_names]])
+            if xs.size:
+                check_coverage(irregularities, self.rear_position + float(xs.min()),
+                               self.rear_position + float(xs.max()))
+            if not is_zero(irregularities):
+                irr_x0, irr_dx, irr_c = x0_irr, dx_irr, coeffs
+                self.irregularities = irregularities
+        pert = getattr(track, "perturbation", None)
+        kink = pert is not None and pert.kind == "kink"
+        n_ct = max(len(ct_names), 1)
+        return dict(
+            has_irr=int(self.irregularities is not None), irr_x0=float(irr_x0),
+            irr_dx=float(irr_dx), irr_c=np.ascontiguousarray(irr_c, dtype=float),
+            has_kink=int(kink), kink_amp=float(pert.amplitude) if kink else 0.0,
+            kink_pos=float(pert.position) if kink else 0.0,
+            kink_len=float(pert.length) if kink else 1.0, st_x=st_x,
+            e_ptr=e_ptr, e_inp=np.array([t[0] for t in terms], dtype=np.int64),
+            e_val=np.array([t[1] for t in terms], dtype=float),
+            e_slope=np.array([t[2] for t in terms], dtype=float),
+            e_rate=np.array([t[3] for t in terms], dtype=float),
+            w_inp=np.zeros((3, max(topo.n_inputs, 1))), w_rail=np.zeros((n_ct, 9)),
+            w_ival=np.zeros(8), w_ider=np.zeros(8), w_gvalR=np.zeros(19),
+            w_gderR=np.zeros(19))
+
+    @property
+    def has_irregularities(self) -> bool:
+        """True when the kernel runs with track irregularities (given and not all zero)."""
+        return bool(self.data.has_irr)
+
     @staticmethod
     def _layout(red, Tp, ct_names, bodies, body_list, L_rows, X_rows, el_row, el_law,
                 jacobian_band):
