@@ -208,3 +208,67 @@ def test_consist_lateral_response_is_linear_and_vertical_quadratic_in_an_alignme
     # second: λ = 20 m is near the bogies' kinematic wavelength)
     u = one["rodal_lateral_displacement"].values
     assert 2e-5 < np.max(np.abs(u[-50:])) < 1e-3
+
+
+def _models():
+    import sys
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "unit"))
+    from test_topology_kernel import bogie_car, jakobs_pair
+
+    from raildyn.model.builders.consist import assemble_consist
+    from raildyn.spec.vehicles import load
+    return {"talgo": lambda: assemble_talgo(train()), "bogie car": bogie_car,
+            "jakobs": jakobs_pair, "cooperrider": lambda: assemble_consist(load(COOPERRIDER))}
+
+
+@pytest.mark.parametrize("which", ["talgo", "bogie car", "jakobs", "cooperrider"])
+def test_input_linearisation_is_the_linear_models_track_input_maps(which):
+    """With Joly's geometry and Kalker's linear law, the derivative of the kernel's ẋ at the
+    static equilibrium with respect to the amplitude a of an irregularity (central
+    differences, a = ±1e-6 m) is the linear model's input response
+    −M⁻¹ (Kr r + Dr ṙ + Mr r̈) and Sr0 r + Sr1 ṙ (:func:`raildyn.linear.statespace.
+    input_matrices`, r, ṙ, r̈ at every station's own distance): for each channel (alignment,
+    level, cross level) constant, linear and quadratic in s (r, slope and curvature).
+    The restrained Talgo set (air springs rolling with the cant, restraints to the
+    alignment), a bogie car and a Jakobs unit built with the topology API, and the
+    Cooperrider consist: within 1e-9 of the largest entry (measured 1e-10), except for an
+    alignment with a slope: 3e-4 (measured 8e-6 – 1.9e-4), the contact bodies' yaw rows
+    differing by W w_ψψ y_a′ — the nonlinear kernels' Joly lift ½ w_ψψ ψ² takes the yaw
+    from the design track (the rails' yaw does not enter the contact, as in the Talgo kernel:
+    raildyn.simulation.nonlinear._rail_constraint), the linear model's the yaw relative to
+    the rails (raildyn.model.track_inputs.contact_inputs)."""
+    from raildyn.linear.statespace import input_matrices
+    from raildyn.simulation import static_equilibrium
+    model = _models()[which]()
+    V = 30.0
+    track = straight()
+    base = TopologySystem(model, track, V, contact="joly")
+    x0 = static_equilibrium(base, 0.0)
+    mats = input_matrices(model, V)
+    M = np.asarray(model.M, float)
+    n_st = model.reduction.topology.n_stations
+    s_st = base.data.st_x[:n_st]                  # the stations' distances at t = 0
+    shapes = {"constant": (lambda s: 1.0 + 0 * s, lambda s: 0 * s, lambda s: 0 * s),
+              "linear": (lambda s: s / 100.0, lambda s: 0 * s + 0.01, lambda s: 0 * s),
+              "quadratic": (lambda s: (s / 100.0) ** 2, lambda s: 2e-4 * s,
+                            lambda s: 0 * s + 2e-4)}
+    a = 1e-6
+    for shape, (f, f1, f2) in shapes.items():
+        for ch in range(3):
+            out = []
+            for sign in (1.0, -1.0):
+                chans = [Z, Z, Z, Z]
+                chans[ch] = sign * a * f(S)
+                system = TopologySystem(model, track, V, contact="joly",
+                                        irregularities=Irregularities(S, *chans, shape))
+                out.append(system.fun(0.0, x0))
+            _, dacc, dsdot = base.unpack((out[0] - out[1]) / (2 * a))
+            r, rd, rdd = (np.zeros(3 * n_st) for _ in range(3))
+            r[ch::3], rd[ch::3], rdd[ch::3] = f(s_st), V * f1(s_st), V * V * f2(s_st)
+            lin = -np.linalg.solve(M, mats["Kr"] @ r + mats["Dr"] @ rd + mats["Mr"] @ rdd)
+            scale = np.max(np.abs(lin))
+            assert scale > 1.0                      # the input moves the model
+            tol = 3e-4 if (ch == 0 and shape != "constant") else 1e-9
+            assert np.max(np.abs(dacc - lin)) < tol * scale, (shape, ch)
+            np.testing.assert_allclose(dsdot, mats["Sr0"] @ r + mats["Sr1"] @ rd,
+                                       rtol=0, atol=1e-9 * scale)
