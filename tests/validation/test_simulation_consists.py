@@ -123,12 +123,18 @@ def test_every_variable_has_units_and_the_summary_names_the_bodies(curve_run, tm
     assert back.summary()["max"] == curve_run.summary()["max"]
 
 
-def test_irregular_track_is_refused_by_the_topology_kernel(car):
+def test_irregularities_that_do_not_cover_the_run_are_refused(car):
+    """Over irregular track (the topology kernel takes them: tests/validation/
+    test_topology_kernel_inputs.py) the irregularities must cover the distances the
+    wheelsets pass over in the run; a 100 m record for a 5 s run at 30 m/s is refused up
+    front, naming the field and the two ranges."""
+    from raildyn.track.irregularities import Irregularities
+    s = np.arange(0.0, 100.0 + 0.25, 0.25)
+    irr = Irregularities(s, 1e-4 * np.sin(s), 0 * s, 0 * s, 0 * s, "short")
     with pytest.raises(InputError) as exc:
-        raildyn.simulate(car, EXAMPLES / "straight_irregular_b176_high.toml", speed=30.0,
-                         t_end=0.5)
-    assert exc.value.path == "irregularities"
-    assert "topology kernel" in exc.value.message
+        raildyn.simulate(car, straight(), speed=30.0, t_end=5.0, irregularities=irr)
+    assert exc.value.path == "irregularities.distance"
+    assert "0 … 100 m" in exc.value.message
 
 
 def test_stop_event_of_the_consist(car):
