@@ -102,6 +102,31 @@ def test_same_right_hand_side_over_irregularities_and_a_kink(contact, case):
         assert np.max(np.abs(wa - wb)) < 1e-12 * np.max(np.abs(wa))
 
 
+def test_coloured_jacobian_over_irregularities_and_a_kink():
+    """The kernel's coloured forward-difference Jacobian (its contact bodies' forces reused
+    where a colour leaves their inputs unchanged) at a perturbed state over irregularities
+    and a kink equals central differences of the right-hand side (h = 1e-7) within its band,
+    to 1e-5 of the largest entry (measured 2e-7; Joly's geometry, smooth: on the table, whose
+    smoothed contact jumps the rails bring within reach, central differences with h = 1e-7
+    and 1e-8 differ by 5 % themselves)."""
+    import sys
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "unit"))
+    from test_topology_kernel import central_jacobian
+
+    from raildyn.simulation import static_equilibrium
+    model = assemble_talgo(train())
+    top = TopologySystem(model, straight(kink=30.0), 40.0, contact="joly",
+                         irregularities=broadband())
+    x = static_equilibrium(TopologySystem(model, straight(), 40.0, contact="joly"), 0.0)
+    x = x + 1e-4 * np.random.default_rng(2).standard_normal(x.size)
+    Jc = central_jacobian(top, 0.4, x)
+    J = np.full_like(Jc, np.nan)
+    top.jac(0.4, x, None, J)
+    n = x.size
+    band = np.abs(np.subtract.outer(np.arange(n), np.arange(n))) <= top.half_band
+    assert np.max(np.abs(J - Jc)[band]) < 1e-5 * np.max(np.abs(Jc))
+
+
 def _runs(track, irr, **kw):
     tr = train()
     kw = dict(speed=40.0, t_end=2.5, output_rate=50.0, irregularities=irr,
