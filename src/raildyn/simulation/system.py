@@ -49,8 +49,24 @@ def _table(wheel, rail, gauge, r0, flange_back, inclination, u_max, jump_smoothi
                                  jump_smoothing=jump_smoothing)
 
 
+@lru_cache(maxsize=4)
+def _external_table(path, fmt, young_modulus, poisson_ratio):
+    from ..contact.external import read_external_table, rigid_contact_table
+    try:
+        return rigid_contact_table(read_external_table(path, fmt), young_modulus,
+                                   poisson_ratio)
+    except InputError as exc:
+        where = f"{exc.path}: " if exc.path else ""
+        raise InputError("nonlinear.contact_table", f"{path}: {where}{exc.message}") from None
+
+
 def contact_table_for(train: Train, track: Track, jump_smoothing: float = 1e-4):
     """Rigid contact table of the train's wheels on the track's rails (cached).
+
+    With ``[nonlinear] contact_table`` set, the table of another tool instead
+    (:func:`raildyn.contact.external.rigid_contact_table`, with the description's E and ν
+    for its Hertz curvatures; its own spline, no jump smoothing): the track's rails, gauge
+    and inclination and the wheel profile do not enter.
 
     The track's ``rails.inclination`` is the target inclination of the rails
     (:func:`raildyn.contact.profiles.incline_rail`): the shipped UIC60, drawn canted 1:40, is
@@ -58,6 +74,9 @@ def contact_table_for(train: Train, track: Track, jump_smoothing: float = 1e-4):
     which the contact jumps are spread (0: the rigid table's jumps, as the rig runs).
     """
     data = train.nonlinear
+    if getattr(data, "contact_table", None) is not None:
+        return _external_table(data.contact_table, data.contact_table_format,
+                               float(data.young_modulus), float(data.poisson_ratio))
     rail = track.rail_profile
     try:
         table = _table(data.wheel_profile, rail, float(track.gauge), float(train.contact.r0),

@@ -163,6 +163,15 @@ NONLINEAR = Table({
                               choices=("linear", "nishimura"), default="linear"),
     "u_max": Field("float", "m", "half range of the contact tables in lateral displacement",
                    default=0.012, minimum=0.002, maximum=0.03),
+    "contact_table": Field("str", "", "a contact table computed by another tool (file, "
+                           "relative to this file), used by the nonlinear kernels instead of "
+                           "the table of wheel_profile on the track's rails (wheel_profile, "
+                           "flange_back, u_max and the track's rail profile, gauge and "
+                           "inclination then do not enter; the table's range is its own)",
+                           default=None),
+    "contact_table_format": Field("choice", "", "format of contact_table "
+                                  "(raildyn.contact.external.FORMATS)",
+                                  choices=("dytsi-rsgeo",), default="dytsi-rsgeo"),
 }, doc="data of the nonlinear time simulation (raildyn.simulate)", required=False)
 
 TRAIN_SCHEMA = Table({
@@ -316,6 +325,25 @@ class NonlinearData:
     creep_law: str = "shen-hedrick-elkins"
     air_spring_model: str = "linear"
     u_max: float = 0.012
+    contact_table: str | None = None
+    contact_table_format: str = "dytsi-rsgeo"
+
+
+def nonlinear_data(d: Mapping[str, Any] | None, source: str | None) -> NonlinearData:
+    """:class:`NonlinearData` from the validated ``[nonlinear]`` table: ``contact_table``
+    resolved relative to the description file ``source`` and checked to be a file."""
+    if not d:
+        return NonlinearData()
+    path = d.get("contact_table")
+    if path is not None:
+        p = Path(path)
+        if not p.is_absolute() and source is not None:
+            p = Path(source).resolve().parent / p
+        if not p.is_file():
+            raise InputError("nonlinear.contact_table", f"got {path!r}: {str(p)!r} is not a "
+                             "file (a path relative to this description file)")
+        d = {**d, "contact_table": str(p)}
+    return NonlinearData(**d)
 
 
 @dataclass(frozen=True)
@@ -518,7 +546,7 @@ def _parse_train(raw: Mapping[str, Any], source: str | None) -> Train:
                              "condition = 'restrained' or remove the values")
         ends[key] = e
     opts = ModelOptions(**d["model"]) if d["model"] else ModelOptions()
-    nl = NonlinearData(**d["nonlinear"]) if d["nonlinear"] else NonlinearData()
+    nl = nonlinear_data(d["nonlinear"], source)
     if nl.air_spring_model == "nishimura":
         for n, s in susp.items():
             if s.nishimura is None:

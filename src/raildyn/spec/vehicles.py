@@ -38,7 +38,7 @@ from typing import Any, Mapping
 from ..errors import InputError
 from .schema import Field, ListOf, MapOf, Table, apply_overrides, read_toml, validate
 from .train import (CONTACT, MAX_CARS, MODEL, NONLINEAR, TRAIN_SCHEMA, LinearContact,
-                    ModelOptions, NonlinearData, Rig, Train)
+                    ModelOptions, NonlinearData, Rig, Train, nonlinear_data)
 from .train import parse as parse_talgo
 
 __all__ = ["CONSIST_SCHEMA", "Consist", "BogieCar", "JakobsSet", "ArticulatedSet",
@@ -513,7 +513,7 @@ def _parse_consist(raw: Mapping[str, Any], source: str | None) -> Consist:
         # [nonlinear] (profiles, materials, friction of the simulation) applies to any consist
         nl_raw = (validate(talgo_part.pop("nonlinear"), NONLINEAR, "nonlinear")
                   if "nonlinear" in talgo_part else None)
-        nonlinear = NonlinearData(**nl_raw) if nl_raw else NonlinearData()
+        nonlinear = nonlinear_data(nl_raw, source)
     if n_sets == 0 and talgo_part:
         raise InputError(sorted(talgo_part)[0], "describes an articulated set, but no "
                          "vehicle of kind 'articulated_set' is in the consist")
