@@ -198,3 +198,80 @@ def test_topology_kernel_on_the_table(system):
     assert Y[8.9e-3][2] > 1.1                     # on the flange (δ = 1.2 rad at 8.9 mm)
     assert Y[8.9e-3][0] > 1.5 * Y[8.9e-3][1]       # Y/Q beyond 1.5: flange contact
     assert Y[8.9e-3][0] > 5 * Y[8.5e-3][0]
+
+
+def test_dytsi_elastic_normal_force_law():
+    """N = N0 (1 + Δq/q0)^(3/2): N0 at the table's state (Δq = 0 at z = φ = 0 for any y), the
+    normal stiffness 1.5 N0/q0, Hertz's force–approach law (raildyn.contact.hertz: the
+    approach scales as N^(2/3)), zero on lift-off; Δq to first order −(z ± a_w φ) cos δ."""
+    from raildyn.contact.elastic import dytsi_penetration_change, elastic_normal_force
+    for side in ("left", "right"):
+        assert dytsi_penetration_change(side, 0.004, 0.0, 0.0, 0.3, 0.74, 0.43) == \
+            pytest.approx(0.0, abs=1e-15)
+        z, phi, d, aw = 2e-6, 3e-6, 0.05, 0.756
+        s = 1.0 if side == "left" else -1.0
+        assert dytsi_penetration_change(side, 0.001, z, phi, d, aw, 0.425) == pytest.approx(
+            -(z + s * aw * phi) * np.cos(d), rel=0.02)
+    N0, q0 = 66661.0, 7.01e-5
+    assert elastic_normal_force(N0, q0, 0.0) == N0
+    h = 1e-10
+    assert (elastic_normal_force(N0, q0, h) - elastic_normal_force(N0, q0, -h)) / (2 * h) == \
+        pytest.approx(1.5 * N0 / q0, rel=1e-6)
+    assert elastic_normal_force(N0, q0, -q0) == 0.0 and elastic_normal_force(N0, q0, -2 * q0) \
+        == 0.0
+    h1, h2 = hertz_contact(N0, 1.2, 1.0, ESTAR), hertz_contact(1.7 * N0, 1.2, 1.0, ESTAR)
+    dq = h2.approach - h1.approach
+    assert elastic_normal_force(N0, h1.approach, dq) == pytest.approx(1.7 * N0, rel=1e-9)
+
+
+def test_rigid_substitute_against_dytsis_elastic_law_quasi_statically(rsgeo, kt):
+    """The effect estimate of docs/findings.md: a wheelset under the Cooperrider's axle load
+    (primary preloads + its weight, 133.2 kN) against a frame fixed in roll (primary roll
+    stiffness 2 k3 s1²), no creep forces. DYTSI's law (z, φ solved for vertical and roll
+    equilibrium, its roll moment a_w (N_z − N_y φ), no r N_y) against the kernel's rigid
+    contact on the same table (normal forces from the vertical and roll rows with the table's
+    Γθ): the lateral resultant of the normal forces agrees within 1.5 % up to 1 mm, DYTSI's is
+    3–6 % lower at 5–7 mm (the hunting cycle's amplitudes on this table) and 10–16 % lower at
+    8–8.5 mm, approaching the flange."""
+    from scipy.optimize import fsolve
+
+    from raildyn.contact.elastic import dytsi_penetration_change, elastic_normal_force
+    P = 2 * 61589.4 + 1022.0 * 9.81
+    kr = 2 * 3.646e6 * 0.62 ** 2
+
+    def wheel(y, side):
+        return [float(rsgeo(y, k, side=side)) for k in ("contact_angle", "wheel_contact_lateral",
+                                                         "rolling_radius", "normal_force",
+                                                         "penetration")]
+
+    def dytsi(y):
+        W = {s: wheel(y, s) for s in ("left", "right")}
+
+        def res(x, full=False):
+            z, ph = x
+            Fy, Fz, M = 0.0, 0.0, 0.0
+            for side, s in (("left", 1.0), ("right", -1.0)):
+                d, aw, r, N0, q0 = W[side]
+                N = elastic_normal_force(N0, q0, dytsi_penetration_change(side, y, z, ph, d,
+                                                                          aw, r))
+                Ny, Nz = -s * N * np.sin(d + s * ph), N * np.cos(d + s * ph)
+                Fy, Fz, M = Fy + Ny, Fz + Nz, M + s * aw * (Nz - Ny * ph)
+            return Fy if full else [Fz - P, M - kr * ph]
+        return res(fsolve(res, [0.0, 0.0], xtol=1e-13), True)
+
+    def rigid(y):
+        g, r, e = ([float(kt(y, f"{k}_{s}")) for s in ("left", "right")]
+                   for k in ("contact_angle", "rolling_radius", "lateral_distance"))
+        A = [[np.cos(g[0]), np.cos(g[1])],
+             [e[0] * np.cos(g[0]) - r[0] * np.sin(g[0]), -e[1] * np.cos(g[1]) + r[1] * np.sin(g[1])]]
+        NL, NR = np.linalg.solve(A, [P, kr * float(kt(y, "theta"))])
+        return -NL * np.sin(g[0]) + NR * np.sin(g[1])
+
+    ratio = {y: dytsi(y) / rigid(y) for y in (0.5e-3, 1e-3, 5e-3, 6.6e-3, 7e-3, 8e-3, 8.5e-3)}
+    assert all(abs(ratio[y] - 1.0) < 0.015 for y in (0.5e-3, 1e-3))
+    assert all(0.94 < ratio[y] < 0.97 for y in (5e-3, 6.6e-3, 7e-3))
+    assert all(0.84 < ratio[y] < 0.90 for y in (8e-3, 8.5e-3))
+    # the rigid resultant is the kernel's generalised force −P Γw′ − kr Γθ Γθ′ (virtual work)
+    y = 6.6e-3
+    assert rigid(y) == pytest.approx(-P * float(kt(y, "w", 1)) - kr * float(kt(y, "theta"))
+                                     * float(kt(y, "theta", 1)), rel=2e-3)
