@@ -19,7 +19,8 @@ from raildyn.errors import InputError
 
 A, B, N, G, NU, MU = 6.0e-3, 4.5e-3, 8.0e4, 8.0e10, 0.28, 0.3
 FINE = dict(nx=400, ny=400, grid_scale=1.0)   # FASTSIM grid for converged small-creepage slopes
-SATURATING = ("johnson-vermeulen", "shen-hedrick-elkins", "fastsim", "polach")
+SATURATING = ("johnson-vermeulen", "shen-hedrick-elkins", "shen-hedrick-elkins-no-spin-moment",
+              "fastsim", "polach")
 
 
 def _call(name, xi, eta, spin, **kw):
@@ -28,7 +29,7 @@ def _call(name, xi, eta, spin, **kw):
 
 def test_registry_and_lookup():
     assert set(CREEP_LAWS) == {"kalker-linear", "johnson-vermeulen", "shen-hedrick-elkins",
-                               "fastsim", "polach"}
+                               "shen-hedrick-elkins-no-spin-moment", "fastsim", "polach"}
     assert get_creep_law("shen_hedrick_elkins") is shen_hedrick_elkins
     assert get_creep_law("Polach") is polach
 
@@ -65,7 +66,8 @@ def test_small_creepage_limit_is_kalker_linear(name):
     assert _call(name, 0, 1e-7, 0, **kw)[1] == pytest.approx(t_lin, rel=rtol)
     if name != "johnson-vermeulen":            # JV has no spin term in T
         assert _call(name, 0, 0, 1e-5, **kw)[1] == pytest.approx(ts_lin, rel=rtol)
-    if name != "fastsim":                      # FASTSIM's M follows from its own tractions
+    if name not in ("fastsim", "shen-hedrick-elkins-no-spin-moment"):
+        # FASTSIM's M follows from its own tractions; DYTSI's law has none
         m_lin = kalker_linear(0, 1e-7, 1e-5, N, A, B, G, NU)[2]
         assert _call(name, 0, 1e-7, 1e-5)[2] == pytest.approx(m_lin, rel=rtol)
 
@@ -232,3 +234,16 @@ def test_creepages_with_roll_in_one_frame(side):
     # and θ = 0 (default) keeps the previous formulas
     assert contact_creepages(V, 0, 0, 0, 0, gamma, r, e, side, wheel_spin=omega)[2] == \
         pytest.approx(-side * omega * math.sin(gamma) / V, rel=1e-13)
+
+
+def test_she_without_spin_moment_is_dytsis():
+    """DYTSI's creep forces: Shen–Hedrick–Elkins' X and T exactly, no spin moment; the
+    kernels' dispatch by number (LAW_IDS) gives the same."""
+    from raildyn.contact.creep import LAW_IDS, creep_forces_by_id
+    law = CREEP_LAWS["shen-hedrick-elkins-no-spin-moment"]
+    for xi, eta, spin in [(1e-4, -2e-4, 0.3), (2e-3, 1e-3, -0.5), (0.03, -0.04, 0.5)]:
+        x, t, m = law(xi, eta, spin, N, A, B, G, NU, MU, correction=0.8)
+        xs, ts, ms = shen_hedrick_elkins(xi, eta, spin, N, A, B, G, NU, MU, correction=0.8)
+        assert (x, t, m) == (xs, ts, 0.0) and ms != 0.0
+        assert creep_forces_by_id(LAW_IDS["shen-hedrick-elkins-no-spin-moment"], xi, eta,
+                                  spin, N, A, B, G, NU, MU, 0.8, False) == (x, t, 0.0)

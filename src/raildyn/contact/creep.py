@@ -22,7 +22,8 @@ All laws return zeros when N <= 0 or a, b <= 0 (wheel lift-off). ``independent_w
 (an independent, freely rotating wheel: f11 = 0, docs/design.md §5) ignores ξx and returns X = 0.
 
 The registry :data:`CREEP_LAWS` maps the names ``kalker-linear``, ``johnson-vermeulen``,
-``shen-hedrick-elkins``, ``fastsim``, ``polach`` to the laws; :func:`get_creep_law` takes a name
+``shen-hedrick-elkins``, ``shen-hedrick-elkins-no-spin-moment`` (DYTSI's: M = 0), ``fastsim``,
+``polach`` to the laws; :func:`get_creep_law` takes a name
 or a callable.
 """
 
@@ -43,6 +44,7 @@ __all__ = [
     "kalker_linear",
     "johnson_vermeulen",
     "shen_hedrick_elkins",
+    "shen_hedrick_elkins_no_spin_moment",
     "fastsim",
     "polach",
 ]
@@ -124,6 +126,17 @@ def _shen_hedrick_elkins_nb(xi, eta, spin, normal_force, a, b, shear_modulus, nu
     c11, c22, c23, c33 = kalker_coefficients_nb(a / b, nu)
     return _saturated_core(c11, c22, c23, c33, xi, eta, spin, normal_force, a, b,
                            shear_modulus, mu, correction, independent_wheel, True)
+
+
+@numba.njit(cache=True)
+def _she_no_spin_moment_nb(xi, eta, spin, normal_force, a, b, shear_modulus, nu, mu,
+                           correction, independent_wheel):
+    if normal_force <= 0.0 or a <= 0.0 or b <= 0.0:
+        return 0.0, 0.0, 0.0
+    c11, c22, c23, c33 = kalker_coefficients_nb(a / b, nu)
+    x, t, _ = _saturated_core(c11, c22, c23, c33, xi, eta, spin, normal_force, a, b,
+                              shear_modulus, mu, correction, independent_wheel, True)
+    return x, t, 0.0
 
 
 @numba.njit(cache=True)
@@ -356,6 +369,21 @@ def shen_hedrick_elkins(xi, eta, spin, normal_force, a, b, shear_modulus, nu, mu
     return _result(_shen_hedrick_elkins_nb(*args, k, bool(independent_wheel)))
 
 
+def shen_hedrick_elkins_no_spin_moment(xi, eta, spin, normal_force, a, b, shear_modulus, nu,
+                                       mu, correction=1.0, independent_wheel=False):
+    """:func:`shen_hedrick_elkins` without the spin moment: (X, T) the same, M = 0 — DYTSI's
+    creep forces (its ``CooperriderOrthogonalModel``: F̃x = −a b G C11 ξx,
+    F̃y = −a b G (C22 ξy + √(ab) C23 ξs), saturated by Shen–Hedrick–Elkins' scaling of
+    Johnson–Vermeulen's cubic, no spin moment; docs/findings.md, "Cooperrider car on DYTSI's
+    table"), for like-with-like comparisons with it.
+
+    Parameters and returns as :func:`kalker_linear` (M = 0 N·m).
+    """
+    args = _common(xi, eta, spin, normal_force, a, b, shear_modulus, nu, mu)
+    k = check_number("correction", correction, minimum=0.0, strict=True)
+    return _result(_she_no_spin_moment_nb(*args, k, bool(independent_wheel)))
+
+
 def fastsim(xi, eta, spin, normal_force, a, b, shear_modulus, nu, mu,
             nx=48, ny=44, grid_scale=1.1, independent_wheel=False):
     """Kalker's simplified theory, algorithm FASTSIM (Kalker 1982), parabolic traction bound.
@@ -453,6 +481,7 @@ def polach(xi, eta, spin, normal_force, a, b, shear_modulus, nu, mu,
 kalker_linear.compiled = _kalker_linear_nb
 johnson_vermeulen.compiled = _johnson_vermeulen_nb
 shen_hedrick_elkins.compiled = _shen_hedrick_elkins_nb
+shen_hedrick_elkins_no_spin_moment.compiled = _she_no_spin_moment_nb
 fastsim.compiled = _fastsim_nb
 polach.compiled = _polach_nb
 
@@ -469,19 +498,20 @@ __all__ += ["kalker_linear_kernel", "johnson_vermeulen_kernel", "shen_hedrick_el
 
 #: Creep laws a compiled kernel can call by number (numba dispatches on an int, not a name).
 LAW_IDS = {"none": 0, "kalker-linear": 1, "johnson-vermeulen": 2, "shen-hedrick-elkins": 3,
-           "fastsim": 4, "polach": 5}
+           "fastsim": 4, "polach": 5, "shen-hedrick-elkins-no-spin-moment": 6}
 
 
 @numba.njit(cache=True)
 def creep_forces_by_id(law, xi, eta, spin, n, a, b, g, nu, mu, corr, indep):
     """(X, T, M) of the law numbered ``law`` (:data:`LAW_IDS`) from compiled code.
 
-    Kalker-linear, Johnson–Vermeulen and Shen–Hedrick–Elkins take the correction factor
+    Kalker-linear, Johnson–Vermeulen and Shen–Hedrick–Elkins (with or without its spin moment)
+    take the correction factor
     ``corr`` on their coefficients; FASTSIM (48 × 44 grid, scale 1.1) and Polach (k_A = k_S = 1,
     no falling friction) run with their public defaults and ``corr`` scales their forces.
     Law 0 (or any other number) gives no creep force.
     """
-    if law < 1 or law > 5 or n <= 0.0 or a <= 0.0 or b <= 0.0:
+    if law < 1 or law > 6 or n <= 0.0 or a <= 0.0 or b <= 0.0:
         return 0.0, 0.0, 0.0
     c11, c22, c23, c33 = kalker_coefficients_nb(a / b, nu)
     return creep_forces_by_id_with_coefficients(law, c11, c22, c23, c33, xi, eta, spin, n, a,
@@ -502,6 +532,10 @@ def creep_forces_by_id_with_coefficients(law, c11, c22, c23, c33, xi, eta, spin,
     if law == 2 or law == 3:
         return _saturated_core(c11, c22, c23, c33, xi, eta, spin, n, a, b, g, mu, corr, indep,
                                law == 3)
+    if law == 6:
+        x, t, _ = _saturated_core(c11, c22, c23, c33, xi, eta, spin, n, a, b, g, mu, corr,
+                                  indep, True)
+        return x, t, 0.0
     if law == 4:
         x, t, m = _fastsim_core(c11, c22, c23, xi, eta, spin, n, a, b, g, mu, 48, 44, 1.1,
                                 indep)
@@ -525,6 +559,7 @@ CREEP_LAWS: dict[str, Callable] = {
     "kalker-linear": kalker_linear,
     "johnson-vermeulen": johnson_vermeulen,
     "shen-hedrick-elkins": shen_hedrick_elkins,
+    "shen-hedrick-elkins-no-spin-moment": shen_hedrick_elkins_no_spin_moment,
     "fastsim": fastsim,
     "polach": polach,
 }
