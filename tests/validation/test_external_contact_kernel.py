@@ -275,3 +275,18 @@ def test_rigid_substitute_against_dytsis_elastic_law_quasi_statically(rsgeo, kt)
     y = 6.6e-3
     assert rigid(y) == pytest.approx(-P * float(kt(y, "w", 1)) - kr * float(kt(y, "theta"))
                                      * float(kt(y, "theta", 1)), rel=2e-3)
+
+
+def test_nonlinear_critical_speed_on_dytsis_table():
+    """Short version of docs/findings.md's runs (the fold near 70 m/s): from 6 mm the hunting
+    cycle holds at 74 m/s (5.5 mm after 20 s there; 4–7 mm here after 8 s) and dies out at
+    66 m/s; from 0.5 mm the car returns to the centre at 74 m/s (subcritical: the linear
+    critical speed is 108.4 m/s)."""
+    from raildyn.nonlinear_stability import bifurcation_diagram
+    from raildyn.spec.vehicles import load
+    car = load(EXAMPLES / "cooperrider_car.toml", {"nonlinear.contact_table": TABLE})
+    bif = bifurcation_diagram(car, [66.0, 74.0], t_end=8.0, window=2.0, workers=1)
+    small, large = bif.amplitude[:, 0], bif.amplitude[:, 1]
+    assert 4e-3 < large[1] < 7e-3 and bool(bif.sustained[1, 1])
+    assert large[0] < 0.5e-3 and not bool(bif.sustained[0, 1])
+    assert small[1] < 1e-4
