@@ -290,3 +290,40 @@ def test_nonlinear_critical_speed_on_dytsis_table():
     assert 4e-3 < large[1] < 7e-3 and bool(bif.sustained[1, 1])
     assert large[0] < 0.5e-3 and not bool(bif.sustained[0, 1])
     assert small[1] < 1e-4
+
+
+def test_kernel_linearised_on_dytsis_table_is_near_the_linear_model():
+    """The kernel's Jacobian at the centred equilibrium on DYTSI's table: its hunting mode
+    (3.5–6.5 Hz; the undamped bogie pitch at 7.95 Hz left out) crosses at 111.1 m/s, 4.73 Hz,
+    against the linear model's 108.4 m/s, 4.68 Hz on Joly's circles fitted to the same table
+    at the centre (docs/findings.md): within 3 %, the kernel taking raildyn's Kalker
+    coefficients (+0.4 m/s on the linear model) and the table's own derivatives (Γθ′(0)
+    0.0192 against Joly's κ 0.0190, Γw″(0) 5.83 against 5.85 1/m, the contact point's motion
+    on the wheel) instead of the fitted circles."""
+    from raildyn.model.builders.consist import assemble_consist
+    from raildyn.nonlinear_stability.methods import straight_track
+    from raildyn.simulation.equilibrium import static_equilibrium
+    from raildyn.simulation.topology_system import TopologySystem
+    from raildyn.spec.vehicles import load
+    model = assemble_consist(load(EXAMPLES / "cooperrider_car.toml",
+                                  {"nonlinear.contact_table": TABLE}))
+    track = straight_track(3000.0)
+
+    def hunting(V):
+        S = TopologySystem(model, track, V)
+        J = np.zeros((S.n_states, S.n_states))
+        S.jac(0.0, static_equilibrium(S, 0.0), np.zeros(S.n_states), J)
+        lam = np.linalg.eigvals(J)
+        f = np.abs(lam.imag) / (2 * np.pi)
+        lam = lam[(f > 3.5) & (f < 6.5)]
+        k = int(np.argmax(lam.real))
+        return lam[k].real, abs(lam[k].imag) / (2 * np.pi)
+
+    lo, hi = 104.0, 116.0
+    assert hunting(lo)[0] < 0 < hunting(hi)[0]
+    for _ in range(6):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if hunting(mid)[0] > 0 else (mid, hi)
+    assert 0.5 * (lo + hi) == pytest.approx(111.1, abs=0.3)
+    assert 108.4 < lo and hi < 1.03 * 108.4
+    assert hunting(hi)[1] == pytest.approx(4.73, abs=0.03)
