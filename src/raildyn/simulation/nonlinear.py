@@ -95,7 +95,7 @@ from ..track.alignment import angles_by_distance_into
 _ppoly_into = numba.njit(cache=True)(evaluate_ppoly_uniform_into)
 
 __all__ = ["rhs_core", "record_core", "nishimura_air_spring", "band_cholesky", "band_solve",
-           "DIAG_WHEEL", "DIAG_RODAL", "LAW_IDS"]   # LAW_IDS: the creep laws by number (raildyn.contact.creep)
+           "DIAG_WHEEL", "DIAG_RODAL", "LAW_IDS"]   # LAW_IDS: the creep laws by number (raildyn.contact.creep, 0-6)
 
 # Columns of the per-wheel diagnostics array (n_rodales, 2, len(DIAG_WHEEL)); wheel 0 left, 1 right.
 DIAG_WHEEL = ("Q", "Y", "N", "contact_angle", "xi", "eta", "spin", "X", "T", "M", "a", "b")

@@ -38,8 +38,9 @@ Per contact body, the Talgo kernel's per-running-gear contact code, copied once 
 (:func:`_contact_forces`; factoring it out of the Talgo kernel would have changed that
 kernel's compiled code paths): normal forces from the vertical and roll rows of the
 eliminated z, φ as multipliers, creepages (:func:`raildyn.contact.creepage.contact_creepages_nb`),
-Hertz ellipse, the creep law by number, solid axle (spin V/r_c, longitudinal creep) or
-independent wheels (X = 0), solved by the same Newton iteration on the two normal forces.
+Hertz ellipse, the creep law by number (``raildyn.contact.creep.LAW_IDS``), solid axle
+(spin V/r_c, longitudinal creep) or independent wheels (X = 0), solved by the same Newton
+iteration on the two normal forces.
 
 Track frames (curves and transitions)
 -------------------------------------
