@@ -327,3 +327,19 @@ def test_kernel_linearised_on_dytsis_table_is_near_the_linear_model():
     assert 0.5 * (lo + hi) == pytest.approx(111.1, abs=0.3)
     assert 108.4 < lo and hi < 1.03 * 108.4
     assert hunting(hi)[1] == pytest.approx(4.73, abs=0.03)
+
+
+def test_talgo_kernel_takes_the_same_table():
+    """The articulated set's kernel (simulation.system.NonlinearSystem) reads the same
+    [nonlinear] contact_table: its table is DYTSI's (±17 mm) and its centred rodales stand on
+    the table's centred contact angle."""
+    from raildyn.nonlinear_stability.methods import straight_track
+    from raildyn.simulation import NonlinearSystem, static_equilibrium
+    from raildyn.spec.vehicles import load
+    train = load(EXAMPLES / "talgo_like_5.toml",
+                 {"nonlinear.contact_table": str(EXAMPLES / TABLE)})
+    S = NonlinearSystem(train, straight_track(3000.0), 50.0)
+    assert S.table.attrs["format"] == "dytsi-rsgeo" and S.table.u[-1] == pytest.approx(0.017)
+    _, W, _, lifts = S.diagnostics(0.0, static_equilibrium(S, 0.0))
+    assert lifts == 0
+    np.testing.assert_allclose(W[:, :, 3], 0.0142232, atol=1e-6)
