@@ -155,8 +155,8 @@ def test_solid_wheelset_kinematic_mode_is_wheelset_hunting(car):
     assert hunting
     i = hunting[0]
     red = car.reduction
-    y = red.T[red.index[("wheelset 2", "y")]] @ res.shapes[:, i]
-    psi = red.T[red.index[("wheelset 2", "yaw")]] @ res.shapes[:, i]
+    y = red.row("wheelset 2", "y") @ res.shapes[:, i]
+    psi = red.row("wheelset 2", "yaw") @ res.shapes[:, i]
     s = res.eigenvalues[i]
     assert abs(s * y - V * psi) < 0.5 * abs(V * psi)
     c = CONTACT

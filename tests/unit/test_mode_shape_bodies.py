@@ -30,7 +30,7 @@ def test_body_shapes_are_T_q_and_survive_netcdf(car, tmp_path):
     red = model.reduction
     for k, name in enumerate(b.names):
         for d, dof in enumerate(("y", "z", "roll", "pitch", "yaw")):
-            row = red.T[red.index[(name, dof)]] if (name, dof) in red.index else 0.0
+            row = red.row(name, dof) if (name, dof) in red.index else 0.0
             np.testing.assert_allclose(b.shapes[k, d], row @ res.shapes if np.ndim(row)
                                        else 0.0, atol=1e-14)
     # sizes from the markers: the car's x extent is its length, a bogie's its wheelbase
@@ -67,7 +67,7 @@ def test_figure_has_one_patch_per_body_per_view_displaced_by_the_mode(car):
             for p in patches:
                 k = b.names.index(p.get_gid())
                 name = b.names[k]
-                dof = {d: (red.T[red.index[(name, d)]] @ res.shapes[:, i]).real
+                dof = {d: (red.row(name, d) @ res.shapes[:, i]).real
                        if (name, d) in red.index else 0.0 for d in ("y", "z", "pitch", "yaw")}
                 corner = p.get_xy()[0]
                 L = b.length[k]

@@ -60,7 +60,7 @@ def test_spherical_joint_eliminates_one_bodys_point():
     joint = Constraint("joint y", a_p_y + ((("b", "y"), -1.0),))
     coords = _own("a") + _own("b", ("z", "roll", "pitch", "yaw"))
     red = eliminate(_two_bodies(constraints=[joint], coordinates=coords), 0.75)
-    row = red.T[red.index[("b", "y")]]
+    row = red.row("b", "y")
     names = list(red.names)
     assert row[names.index("a.y")] == 1.0
     assert row[names.index("a.yaw")] == pytest.approx(2.0)
@@ -132,3 +132,65 @@ def test_series_dampers_carry_no_static_load():
         model = model_from_topology(None, topo, contact=_Contact, geometry=None,
                                     solid=(False, False), gravity=10.0)
         np.testing.assert_allclose(model.axle_loads, [5000.0, 5000.0], rtol=1e-12)
+
+
+def _system(topo):
+    """Dense A (constraints then coordinates, over the dofs) and right-hand sides
+    [[0, C_r], [I, 0]], written here from the topology independently of ``eliminate``."""
+    index = topo.dof_index()
+    nb, nc, n = len(index), len(topo.constraints), len(topo.coordinates)
+    A = np.zeros((nb, nb))
+    B = np.zeros((nb, n + topo.n_inputs))
+    for i, eq in enumerate(list(topo.constraints) + list(topo.coordinates)):
+        for key, coef in eq.terms:
+            A[i, index[key]] += coef
+    for i, c in enumerate(topo.constraints):
+        if c.input_row is not None:
+            B[i, n:] = c.input_row
+    B[nc + np.arange(n), np.arange(n)] = 1.0
+    return A, B
+
+
+@pytest.mark.parametrize("cars", [30, 120])
+def test_long_train_elimination_is_the_dense_solution_and_stays_local(cars):
+    """A 120-car set (beyond the size solved at once: block windows along the train) gives
+    T, T_r of the dense solve to round-off, and a body's row touches as many coordinates as
+    in a 30-car set: the elimination's output grows linearly with the train."""
+    from pathlib import Path
+    from raildyn.model.builders.talgo import talgo_topology
+    from raildyn.spec.train import load
+    ex = Path(__file__).resolve().parents[2] / "examples" / "talgo_like_5.toml"
+    train = load(ex, {"composition": f'["end", "intermediate*{cars - 2}", "end"]'})
+    topo = talgo_topology(train)
+    red = eliminate(topo, train.contact.e0)
+    A, B = _system(topo)
+    X = np.linalg.solve(A, B)
+    n = len(topo.coordinates)
+    np.testing.assert_allclose(red.T.toarray(), X[:, :n], rtol=0, atol=1e-13 * np.abs(X).max())
+    np.testing.assert_allclose(red.T_r.toarray(), X[:, n:], rtol=0,
+                               atol=1e-13 * np.abs(X).max())
+    per_row = np.diff(red.T.indptr).max(), np.diff(red.T_r.indptr).max()
+    assert per_row == (3, 2), per_row        # the same for 30 and 120 cars
+
+
+def _chain(n_bodies, duplicate=False):
+    """Bodies with a lateral dof only, coordinates y_0 and y_k − y_(k−1): every y_k is the
+    sum of the coordinates up to k (T dense lower triangular: nothing local about it)."""
+    bodies = tuple(Body(f"b{k}", "carbody", 1.0, (1.0, 1.0, 1.0), dofs=("y",), x=float(k))
+                   for k in range(n_bodies))
+    coords = [Coordinate("q0", ((("b0", "y"), 1.0),))] + [
+        Coordinate(f"q{k}", (((f"b{k}", "y"), 1.0), ((f"b{k - 1}", "y"), -1.0)))
+        for k in range(1, n_bodies)]
+    if duplicate:                 # q5 twice, y_0 left free
+        coords[0] = Coordinate("dup", (((("b5", "y"), 1.0)), (("b4", "y"), -1.0)))
+    return Topology(bodies, (), (), tuple(coords), 0)
+
+
+def test_a_non_local_solution_widens_the_window_until_the_check_holds():
+    red = eliminate(_chain(450), 0.75)
+    np.testing.assert_array_equal(red.T.toarray(), np.tril(np.ones((450, 450))))
+
+
+def test_a_long_train_with_a_free_motion_is_refused():
+    with pytest.raises(ModelError, match="do not determine"):
+        eliminate(_chain(450, duplicate=True), 0.75)

@@ -100,7 +100,7 @@ def test_natural_coordinates_give_the_thesis_kinematics():
     n = train.n_rodales
     a = train.cars[0].length
     names = list(red.names)
-    T = red.T
+    T = red.T.toarray()
     yaw2 = T[red.index[("car 2", "yaw")]]
     assert yaw2[names.index("y3")] == pytest.approx(1 / a)
     assert yaw2[names.index("y2")] == pytest.approx(-1 / a)

@@ -178,7 +178,7 @@ def test_power_cars_guidance_is_the_bisector():
     """The end rodal's yaw is (β_endcar + ψ_powercar)/2 in the eliminated kinematics."""
     m = raildyn.assemble(raildyn.load(HEADS))
     red = m.reduction
-    T = red.T
+    T = red.T.toarray()
     psi1 = T[red.index[("rodal 1", "yaw")]]
     beta1 = T[red.index[("car 1", "yaw")]]
     pc = T[red.index[("power car 1", "yaw")]]
@@ -290,7 +290,7 @@ def test_a_power_car_at_the_rear_only_leaves_the_leading_end_divergence():
     d["consist"], d["couplings"] = ["power_car", "talgo"], ["drawbar"]
     m = raildyn.assemble(parse(d))
     red = m.reduction
-    T = red.T
+    T = red.T.toarray()
     np.testing.assert_allclose(T[red.index[("rodal 14", "yaw")]],
                                1.5 * T[red.index[("car 13", "yaw")]]
                                - 0.5 * T[red.index[("car 12", "yaw")]], atol=1e-14)

@@ -283,8 +283,8 @@ def _hunting(red, per_body: dict[str, float], shape, s, speed) -> list[str] | No
     if not per_body or max(per_body.values()) <= 0.0:
         return None
     bodies = _participants(per_body)
-    y = red.T[red.index[(bodies[0], "y")]] @ shape
-    psi = red.T[red.index[(bodies[0], "yaw")]] @ shape
+    y = red.row(bodies[0], "y") @ shape
+    psi = red.row(bodies[0], "yaw") @ shape
     if abs(y) == 0.0 or abs(psi) == 0.0:
         return None
     if speed is not None:

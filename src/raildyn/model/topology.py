@@ -41,6 +41,7 @@ from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
+import scipy.linalg
 import scipy.sparse
 import scipy.sparse.linalg
 
@@ -253,27 +254,69 @@ class Topology:
 
 @dataclass(frozen=True, eq=False)
 class Reduction:
-    """The constraints solved once: ``b = T q + T_r r`` (dense, read-only).
+    """The constraints solved once: ``b = T q + T_r r``.
 
-    ``index`` maps (body, dof) to the row of b; ``names``/``units`` are the independent
-    coordinates'."""
+    ``T`` (body degrees of freedom × coordinates) and ``T_r`` (× track inputs) are sparse CSR
+    matrices, read-only (a body's motion depends on a few nearby coordinates: dense, they
+    would grow with the square of the train's length); :meth:`row` and :meth:`rows` give
+    dense rows. ``index`` maps (body, dof) to the row of b; ``names``/``units`` are the
+    independent coordinates'."""
 
     topology: Topology
     index: dict
-    T: np.ndarray
-    T_r: np.ndarray
+    T: scipy.sparse.csr_matrix
+    T_r: scipy.sparse.csr_matrix
     names: tuple[str, ...]
     units: tuple[str, ...]
     semi_gauge: float
 
+    def row(self, body: str, dof: str) -> np.ndarray:
+        """Dense row of T of one degree of freedom of a body, ``(n,)`` (zeros if held)."""
+        return _dense_rows(self.T, (self.index.get((body, dof), -1),))[0]
+
+    def moves(self, body: str, dof: str) -> bool:
+        """True when the degree of freedom exists and moves with some coordinate (a nonzero
+        row of T; one the track prescribes has a zero row)."""
+        i = self.index.get((body, dof))
+        return i is not None and self.T.indptr[i + 1] > self.T.indptr[i]
+
     def rows(self, body: str, dofs=BODY_DOFS) -> tuple[np.ndarray, np.ndarray]:
-        """(T rows, T_r rows) of the given degrees of freedom of a body (zeros where held)."""
-        idx = np.array([self.index.get((body, d), -1) for d in dofs])
-        held = idx < 0
-        Tq, Tr = self.T[idx], self.T_r[idx]      # copies (fancy indexing)
-        if held.any():
-            Tq[held], Tr[held] = 0.0, 0.0
+        """Dense (T rows, T_r rows) of the given degrees of freedom of a body (zeros where
+        held)."""
+        cq, bq, cr, br = self._block(body)
+        sel = [_DOF[d] for d in dofs]
+        Tq = np.zeros((len(sel), self.T.shape[1]))
+        Tq[:, cq] = bq[sel]
+        Tr = np.zeros((len(sel), self.T_r.shape[1]))
+        Tr[:, cr] = br[sel]
         return Tq, Tr
+
+    @cached_property
+    def _compact(self) -> tuple:
+        """Every body's five rows of T and T_r on their nonzero columns, made at once:
+        ``(body number by name, (columns, rows, offsets) over q, the same over r)`` — body
+        k's rows are ``rows[:, offsets[k]:offsets[k + 1]]`` (5 × its columns, zeros where
+        held) on ``columns[offsets[k]:offsets[k + 1]]``."""
+        bodies = self.topology.bodies
+        owner = np.full(len(self.index), -1, dtype=np.int64)
+        slot = np.zeros(len(self.index), dtype=np.int64)
+        for (body, dof), i in self.index.items():
+            slot[i] = _DOF[dof]
+        number = {b.name: k for k, b in enumerate(bodies)}
+        for (body, dof), i in self.index.items():
+            owner[i] = number[body]
+        return (number, _compact_by_body(self.T, owner, slot, len(bodies)),
+                _compact_by_body(self.T_r, owner, slot, len(bodies)))
+
+    def _block(self, body: str):
+        """``(columns over q, (5, c) rows of T, columns over r, (5, c_r) rows of T_r)`` of a
+        body's five degrees of freedom on their nonzero columns (zeros where held)."""
+        number, (cq, bq, oq), (cr, br, orr) = self._compact
+        k = number.get(body)
+        if k is None:
+            self.topology.body(body)
+        return (cq[oq[k]:oq[k + 1]], bq[:, oq[k]:oq[k + 1]],
+                cr[orr[k]:orr[k + 1]], br[:, orr[k]:orr[k + 1]])
 
     def marker_rows(self, body: str, marker: str) -> tuple[np.ndarray, np.ndarray]:
         """Displacement (d_x, d_y, d_z) of a marker over q and over r: ``(3, n), (3, n_r)``.
@@ -304,6 +347,30 @@ class Reduction:
                 Tq[0] = 0.0
                 Tr[0] = cant_row(self.topology.n_inputs, b.station, self.semi_gauge)
         return Tq, Tr
+
+
+def _dense_rows(m, idx) -> np.ndarray:
+    """Rows ``idx`` of a CSR matrix as a new dense array (a row -1 is zeros)."""
+    out = np.zeros((len(idx), m.shape[1]))
+    ptr, ind, data = m.indptr, m.indices, m.data
+    for k, i in enumerate(idx):
+        if i >= 0:
+            a, b = ptr[i], ptr[i + 1]
+            out[k, ind[a:b]] = data[a:b]
+    return out
+
+
+def _compact_by_body(m, owner: np.ndarray, slot: np.ndarray, n_bodies: int):
+    """A CSR matrix's rows grouped by body on each body's nonzero columns: ``(columns,
+    (5, total) rows, offsets)`` (row i belongs to body ``owner[i]`` as its degree of freedom
+    ``slot[i]`` of :data:`BODY_DOFS`)."""
+    coo = m.tocoo()
+    key = owner[coo.row] * m.shape[1] + coo.col
+    pairs, inv = np.unique(key, return_inverse=True)
+    rows = np.zeros((len(BODY_DOFS), pairs.size))
+    rows[slot[coo.row], inv] = coo.data
+    offsets = np.searchsorted(pairs // max(m.shape[1], 1), np.arange(n_bodies + 1))
+    return pairs % max(m.shape[1], 1), rows, offsets
 
 
 def point_terms(body: Body, marker: str, axis: str) -> tuple[tuple[tuple[str, str], float], ...]:
@@ -338,7 +405,15 @@ def cant_row(n_inputs: int, station: int | None, semi_gauge: float) -> np.ndarra
     return row
 
 
-_BLOCK = 64
+#: Initial half-width of a block's window beyond the span of its right-hand side [degrees of
+#: freedom, in the order along the train]; doubled for a block whose check fails.
+_MARGIN = 24
+#: Largest span of right-hand side rows one block of columns covers [degrees of freedom].
+_SPAN = 96
+#: Most columns solved together.
+_COLUMNS = 96
+#: Up to this many degrees of freedom the whole system is solved at once.
+_SMALL = 400
 
 
 def eliminate(topology: Topology, semi_gauge: float) -> Reduction:
@@ -349,6 +424,12 @@ def eliminate(topology: Topology, semi_gauge: float) -> Reduction:
     topology : Topology
     semi_gauge : float
         e0 [m], half the distance of the nominal contact points (turns cross level into cant).
+
+    Returns
+    -------
+    Reduction
+        With T and T_r sparse (CSR): a body's motion depends on a few nearby coordinates and
+        track channels, and the elimination is linear in the train's length (:func:`_solve`).
 
     Raises
     ------
@@ -361,7 +442,7 @@ def eliminate(topology: Topology, semi_gauge: float) -> Reduction:
     index = topology.dof_index()
     nb, nr = len(index), topology.n_inputs
     rows, cols, vals = [], [], []
-    rhs_r = np.zeros((len(topology.constraints), nr))
+    inputs = []                       # (constraint, its input row)
 
     def add(r, terms, path):
         for (body, dof), coef in terms:
@@ -377,7 +458,7 @@ def eliminate(topology: Topology, semi_gauge: float) -> Reduction:
     for i, c in enumerate(topology.constraints):
         add(i, c.terms, f"constraint {c.name!r}")
         if c.input_row is not None:
-            rhs_r[i] = c.input_row
+            inputs.append((i, np.asarray(c.input_row, float)))
     nc = len(topology.constraints)
     for i, q in enumerate(topology.coordinates):
         add(nc + i, q.terms, f"coordinate {q.name!r}")
@@ -387,54 +468,183 @@ def eliminate(topology: Topology, semi_gauge: float) -> Reduction:
                          f"and {n} independent coordinates; they must add up "
                          f"({nc} + {n} ≠ {nb})")
     A = scipy.sparse.csc_matrix((vals, (rows, cols)), shape=(nb, nb))
-    X = _solve_in_blocks(A, nc, n, rhs_r)
+    X = _solve(A, nc, n, nr, inputs, topology)
     if X is None:
         raise ModelError("the constraints and independent coordinates do not determine the "
                          "bodies' motion: " + _undetermined(topology, A.toarray(), index))
-    T, T_r = X[:, :n], X[:, n:]
-    T.setflags(write=False)
-    T_r.setflags(write=False)
+    T, T_r = scipy.sparse.csr_matrix(X[:, :n]), scipy.sparse.csr_matrix(X[:, n:])
+    for m in (T, T_r):
+        m.sort_indices()
+        for a in (m.data, m.indices, m.indptr):
+            a.setflags(write=False)
     units = tuple(q.unit for q in topology.coordinates)
     return Reduction(topology, index, T, T_r, tuple(q.name for q in topology.coordinates), units,
                      semi_gauge)
 
 
-def _solve_in_blocks(A, nc: int, n: int, rhs_r: np.ndarray) -> np.ndarray | None:
-    """``X = A⁻¹ [[0, C_r], [I, 0]]`` (constraint rows first), ``_BLOCK`` columns at a time
-    on one BLAS thread, each block's right-hand side made on the fly and its residual checked;
-    round-off below 1e-15 of the largest entry set to zero, so that every element keeps only
-    the coordinates it really depends on. None when A is singular or the solution does not
-    satisfy the equations (an undetermined motion).
+def _train_order(topology: Topology) -> np.ndarray:
+    """The body degrees of freedom (rows of b) ordered along the train: body by body by
+    position x (stable, so bodies at one station keep the topology's order)."""
+    starts, i = [], 0
+    for b in topology.bodies:
+        starts.append((i, i + sum(d in b.dofs for d in BODY_DOFS)))
+        i = starts[-1][1]
+    by_x = sorted(range(len(topology.bodies)), key=lambda k: topology.bodies[k].x)
+    return np.array([d for k in by_x for d in range(*starts[k])], dtype=np.int64)
 
-    Blocks and one thread because SuperLU's many-column triangular solves are 20× slower
-    threaded, and a whole right-hand side of a 400-car train is 80 MB (passes over it cost
-    more than the solves)."""
-    nb, nr = A.shape[0], rhs_r.shape[1]
+
+def _solve(A, nc: int, n: int, nr: int, inputs, topology: Topology):
+    """``X = A⁻¹ B`` with the right-hand sides ``B = [[0, C_r], [I, 0]]`` (coordinate j is
+    row nc + j; ``inputs`` are the constraints' rows of C_r), linear in the train's length:
+    dense for a few cars, else sparse; None when A is singular or a column's solution does
+    not satisfy the equations (an undetermined motion).
+
+    With the degrees of freedom ordered along the train and the equations by the first one
+    they touch, A is banded, and the solution of a right-hand side that touches a few nearby
+    equations (a coordinate's definition, a track channel's constraints) is zero beyond a few
+    bodies: the columns are solved in blocks of nearby right-hand sides, each on a window
+    ``U`` of the degrees of freedom around them, with the solution outside ``U`` taken zero.
+    The window's system — every equation that touches ``U``, over the columns ``U`` — has
+    full column rank when A is regular; its LU with row pivoting (which keeps a structural
+    zero exactly zero) solves it, and the residual of the whole system is checked: the
+    equations that do not touch ``U`` hold trivially (their right-hand side is zero by the
+    block's construction), the others are the window's rows. A block whose check fails is
+    solved again on a window twice as wide, and on the whole system (A's sparse LU) when the
+    window would be most of it. Round-off below 1e-15 of the largest entry is set to zero, so
+    that every element keeps only the coordinates it really depends on.
+
+    A's sparse LU is made once all the same: it tells a singular A (a structurally free or
+    redundant motion) whatever the windows saw."""
+    nb, ncol = A.shape[0], n + nr
     try:
         lu = scipy.sparse.linalg.splu(A)
     except RuntimeError:
         return None
-    X = np.empty((nb, n + nr))
+    if nb <= _SMALL:                  # a few cars: the whole system at once costs less
+        rhs = np.zeros((nb, ncol))
+        rhs[nc + np.arange(n), np.arange(n)] = 1.0
+        for i, row in inputs:
+            rhs[i, n:] = row
+        with single_blas_thread():
+            x = _checked_solve(A, lu, rhs)
+        if x is not None:
+            x[np.abs(x) < 1e-15 * np.abs(x).max(initial=0.0)] = 0.0
+        return x
+    ri, rc, rv = [], [], []
+    for i, row in inputs:
+        nz = np.flatnonzero(row)
+        ri.append(np.full(nz.size, i))
+        rc.append(n + nz)
+        rv.append(row[nz])
+    B = scipy.sparse.csc_matrix(
+        (np.concatenate([np.ones(n)] + rv),
+         (np.concatenate([nc + np.arange(n)] + ri), np.concatenate([np.arange(n)] + rc))),
+        shape=(nb, ncol))
+    order = _train_order(topology)
+    pos = np.empty(nb, dtype=np.int64)
+    pos[order] = np.arange(nb)
+    Ac = A.tocoo()
+    cpos = pos[Ac.col]
+    rmin = np.full(nb, nb, dtype=np.int64)
+    rmax = np.full(nb, -1, dtype=np.int64)
+    np.minimum.at(rmin, Ac.row, cpos)
+    np.maximum.at(rmax, Ac.row, cpos)
+    rorder = np.lexsort((rmax, rmin))             # equations by the first dof they touch
+    rpos = np.empty(nb, dtype=np.int64)
+    rpos[rorder] = np.arange(nb)
+    Ap = scipy.sparse.csr_matrix((Ac.data, (rpos[Ac.row], cpos)), shape=(nb, nb))
+    rmin_s, reach = rmin[rorder], np.maximum.accumulate(rmax[rorder])
+    Bp = B.tocoo()
+    brow = rpos[Bp.row]
+    # span of each column's right-hand side: the dofs its equations touch
+    lo = np.full(ncol, nb, dtype=np.int64)
+    hi = np.full(ncol, -1, dtype=np.int64)
+    np.minimum.at(lo, Bp.col, rmin_s[brow])
+    np.maximum.at(hi, Bp.col, rmax[rorder][brow])
+    live = np.flatnonzero(hi >= 0)                # a column with a zero right-hand side: x = 0
+    live = live[np.argsort(lo[live], kind="stable")]
+    Bcsc = scipy.sparse.csc_matrix((Bp.data, (brow, Bp.col)), shape=B.shape)
+    blocks, k = [], 0
+    while k < live.size:
+        stop, top = k + 1, hi[live[k]]
+        while (stop < live.size and stop - k < _COLUMNS
+               and max(top, hi[live[stop]]) - lo[live[k]] < _SPAN):
+            top = max(top, hi[live[stop]])
+            stop += 1
+        blocks.append((live[k:stop], int(lo[live[k]]), int(top)))
+        k = stop
+    out_r, out_c, out_v = [], [], []
     big = 0.0
     with single_blas_thread():
-        for k in range(0, n + nr, _BLOCK):
-            stop = min(k + _BLOCK, n + nr)
-            rhs = np.zeros((nb, stop - k))
-            for c in range(k, min(stop, n)):            # coordinate columns: unit vectors
-                rhs[nc + c, c - k] = 1.0
-            if stop > n:                                # input columns: the constraints' rows
-                lo = max(k, n)
-                rhs[:nc, lo - k:] = rhs_r[:, lo - n:stop - n]
-            x = lu.solve(rhs)
-            if not np.all(np.isfinite(x)):
+        for cols, span_lo, span_hi in blocks:
+            margin = _MARGIN
+            while True:
+                u0, u1 = max(0, span_lo - margin), min(nb, span_hi + 1 + margin)
+                if 2 * (u1 - u0) > nb:
+                    x, rws = _global_block(A, lu, B, cols, order)
+                    break
+                r0 = int(np.searchsorted(reach, u0, "left"))
+                r1 = int(np.searchsorted(rmin_s, u1, "left"))
+                sub = Ap[r0:r1, u0:u1].toarray()
+                rhs = Bcsc[:, cols][r0:r1].toarray()
+                x = _window_solve(sub, rhs)
+                if x is not None:
+                    rws = order[u0:u1]
+                    break
+                margin *= 2
+            if x is None or not np.all(np.isfinite(x)):
                 return None
-            scale = max(1.0, np.abs(x).max())
-            if np.abs(A @ x - rhs).max() > 1e-9 * scale:
-                return None
-            X[:, k:stop] = x
-            big = max(big, scale)
-    X[np.abs(X) < 1e-15 * big] = 0.0
-    return X
+            big = max(big, float(np.abs(x).max(initial=0.0)))
+            rr, cc = np.nonzero(x)
+            out_r.append(rws[rr])
+            out_c.append(cols[cc])
+            out_v.append(x[rr, cc])
+    r = np.concatenate(out_r) if out_r else np.zeros(0, np.int64)
+    c = np.concatenate(out_c) if out_c else np.zeros(0, np.int64)
+    v = np.concatenate(out_v) if out_v else np.zeros(0)
+    keep = (v != 0.0) & (np.abs(v) >= 1e-15 * big)
+    return scipy.sparse.csc_matrix((v[keep], (r[keep], c[keep])), shape=(nb, ncol))
+
+
+def _window_solve(sub: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:
+    """The solution of ``sub x = rhs`` (tall, full column rank), or None when there is none
+    to round-off (residual above 1e-12 of the products' scale) or ``sub`` is rank deficient:
+    the LU with row pivoting picks a square system, the other rows check it."""
+    m, u = sub.shape
+    if m < u:
+        return None
+    p, low, up = scipy.linalg.lu(sub, p_indices=True, check_finite=False)
+    d = np.abs(np.diag(up))
+    scale = np.abs(sub).max(initial=0.0)
+    if d.size and d.min() <= 1e-13 * scale:
+        return None
+    sel = np.argsort(p)[:u]                        # sub[sel] = low[:u] @ up
+    y = scipy.linalg.solve_triangular(low[:u], rhs[sel], lower=True, unit_diagonal=True,
+                                      check_finite=False)
+    x = scipy.linalg.solve_triangular(up, y, check_finite=False)
+    if np.abs(sub @ x - rhs).max(initial=0.0) > 1e-12 * max(1.0, np.abs(x).max()) * max(
+            1.0, scale):
+        return None
+    return x
+
+
+def _global_block(A, lu, B, cols, order):
+    """A block's columns solved on the whole system (A's sparse LU), residual checked:
+    ``(x, rows)`` with the rows of b in ``order`` (x None when the check fails)."""
+    x = _checked_solve(A, lu, B[:, cols].toarray())
+    return (None, None) if x is None else (x[order], order)
+
+
+def _checked_solve(A, lu, rhs: np.ndarray) -> np.ndarray | None:
+    """``A⁻¹ rhs`` by A's sparse LU, or None when it is not finite or does not satisfy the
+    equations (residual above 1e-9 of the solution's scale)."""
+    x = lu.solve(rhs)
+    if not np.all(np.isfinite(x)):
+        return None
+    scale = max(1.0, np.abs(x).max(initial=0.0))
+    if np.abs(A @ x - rhs).max(initial=0.0) > 1e-9 * scale:
+        return None
+    return x
 
 
 def _undetermined(topology: Topology, A: np.ndarray, index: dict) -> str:

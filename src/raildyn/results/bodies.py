@@ -74,8 +74,7 @@ class BodyShapes:
         # b = T q for every body degree of freedom and mode in one product; held ones stay 0
         idx = np.array([[red.index.get((b.name, d), -1) for d in BODY_DOFS] for b in bodies])
         held = idx < 0
-        import scipy.sparse                      # T is mostly zeros: a sparse product
-        rows = scipy.sparse.csr_matrix(red.T)[np.where(held, 0, idx).ravel()]
+        rows = red.T[np.where(held, 0, idx).ravel()]       # sparse: a sparse product
         out = np.asarray(rows @ shapes).reshape(len(bodies), len(BODY_DOFS), shapes.shape[1])
         out[held] = 0.0
         sizes = [_sizes(b, red.semi_gauge) for b in bodies]

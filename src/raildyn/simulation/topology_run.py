@@ -41,7 +41,7 @@ def lateral_shift(system, x, amplitude: float) -> np.ndarray:
     rigid lateral translation, which every topology admits)."""
     red = system.reduction
     rows = [i for (b, d), i in red.index.items() if d == "y"]
-    T = np.asarray(red.T, float)[rows]
+    T = red.T[rows].toarray()
     dq = np.linalg.lstsq(T, np.full(len(rows), float(amplitude)), rcond=None)[0]
     q, v, s = system.unpack(np.asarray(x, float))
     return system.pack(q + dq, v, s)

@@ -20,6 +20,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.sparse
 import scipy.sparse.csgraph
 
 from ..errors import InputError, ModelError
@@ -110,7 +111,7 @@ def _contact_structure(red):
         raise ModelError("a contact body's z or roll appears in another constraint or "
                          "coordinate; the topology kernel eliminates them by the contact "
                          "geometry")
-    Tp = np.array(red.T, dtype=float)
+    Tp = red.T.toarray()                  # the kernel's dense T′
     Tp[elim_rows] = 0.0
     return ct_names, elim_rows, A, Tp
 
@@ -186,12 +187,13 @@ def _element_table(model, red, con, bodies, frames):
     nb = len(red.index)
     rows_of = {i: key for key, i in red.index.items()}
     n_r = red.topology.n_inputs
-    eye = Reduction(red.topology, red.index, np.eye(nb), np.zeros((nb, n_r)), red.names,
+    eye_T, zero_r = scipy.sparse.identity(nb, format="csr"), scipy.sparse.csr_matrix((nb, n_r))
+    eye = Reduction(red.topology, red.index, eye_T, zero_r, red.names,
                     red.units, red.semi_gauge)
     topo_full = dataclasses.replace(red.topology, bodies=tuple(
         dataclasses.replace(b, markers=tuple(dataclasses.replace(m, roll="body")
                                              for m in b.markers)) for b in red.topology.bodies))
-    eye_full = Reduction(topo_full, red.index, np.eye(nb), np.zeros((nb, n_r)), red.names,
+    eye_full = Reduction(topo_full, red.index, eye_T, zero_r, red.names,
                          red.units, red.semi_gauge)
     ctx = BuildContext(eye, con, model.geometry, None, ())
     ctx_full = BuildContext(eye_full, con, model.geometry, None, ())
@@ -239,7 +241,7 @@ def _element_table(model, red, con, bodies, frames):
             raise ModelError(f"body {e.name!r}: only a diagonal stiffness of a body on its "
                              "own degrees of freedom is on the topology kernel")
         bod = bodies[e.name]
-        dofs = [d for d in BODY_DOFS if d in bod.dofs and np.any(red.T[red.index[(e.name, d)]])]
+        dofs = [d for d in BODY_DOFS if d in bod.dofs and red.moves(e.name, d)]
         keep = [i for i in range(len(dofs)) if K[i, i] != 0.0]
         el_law.append(LAW_IDS["linear"])
         el_par.append(len(par))

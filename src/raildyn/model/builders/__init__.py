@@ -40,7 +40,7 @@ def body_elements(red: Reduction, extra_stiffness: dict | None = None) -> list[E
     out = []
     extra_stiffness = extra_stiffness or {}
     for b in red.topology.bodies:
-        dofs = [d for d in BODY_DOFS if d in b.dofs and np.any(red.T[red.index[(b.name, d)]])]
+        dofs = [d for d in BODY_DOFS if d in b.dofs and red.moves(b.name, d)]
         if not dofs:
             raise ModelError(f"body {b.name!r} does not move with any independent coordinate")
         Tq, Tr = red.rows(b.name, dofs)
@@ -97,7 +97,7 @@ def static_deflection(red: Reduction, elements, gravity: float
         if i is not None:
             F_b[i] = -b.mass * gravity
     vert = [i for (b, d), i in red.index.items() if d in ("z", "pitch")]
-    sel = np.flatnonzero(np.any(red.T[vert] != 0.0, axis=0))
+    sel = np.unique(red.T[vert].indices)           # the coordinates they move with
     q = np.zeros(n)
     try:
         with warnings.catch_warnings():
