@@ -29,6 +29,7 @@ The bodies named are the fewest that hold ``PARTICIPATION_FRACTION`` of the moti
 from __future__ import annotations
 
 import re
+from functools import lru_cache
 
 import numpy as np
 
@@ -80,20 +81,19 @@ def body_energy_fractions(model, shapes: np.ndarray) -> tuple[list[tuple[str, st
     fractions : ndarray (len(keys), n_modes)
         ½ m |v|² of each key over the mode's total [-]; each column sums to 1.
     """
+    J, mass, owners = model.body_rows
     keys: list[tuple[str, str]] = []
     where: dict[tuple[str, str], int] = {}
-    rows = []
-    for e in model.bodies():
-        v = e.J[:, e.columns] @ shapes[e.columns]
-        diag = np.diag(e.mass)
-        for li, cat in enumerate(e.categories):
-            key = (e.name, _motion(cat))
-            if key not in where:
-                where[key] = len(keys)
-                keys.append(key)
-                rows.append(np.zeros(shapes.shape[1]))
-            rows[where[key]] = rows[where[key]] + diag[li] * np.abs(v[li]) ** 2
-    energy = np.array(rows).reshape(len(keys), shapes.shape[1])
+    row_key = np.empty(len(owners), dtype=np.int64)
+    for r, (e, li) in enumerate(owners):
+        key = (e.name, _motion(e.categories[li]))
+        if key not in where:
+            where[key] = len(keys)
+            keys.append(key)
+        row_key[r] = where[key]
+    energy = np.zeros((len(keys), shapes.shape[1]))
+    # one product for every body and mode; a key sums its local coordinates' ½ m |v|² (×2)
+    np.add.at(energy, row_key, mass[:, None] * np.abs(J @ shapes) ** 2)
     total = energy.sum(axis=0)
     total[total == 0] = 1.0
     return keys, energy / total
@@ -121,9 +121,9 @@ def describe(bodies: list[str], motion: str, kind: str) -> str:
     numbered: dict[str, list[int]] = {}
     others = []
     for b in bodies:
-        m = _NUMBERED.match(b)
-        if m:
-            numbered.setdefault(m.group(1), []).append(int(m.group(2)))
+        parsed = _parse_name(b)
+        if parsed is not None:
+            numbered.setdefault(parsed[0], []).append(parsed[1])
         else:
             others.append(b)
     if len(numbered) == 1 and not others:
@@ -133,6 +133,14 @@ def describe(bodies: list[str], motion: str, kind: str) -> str:
     if len(parts) <= 3:
         return f"{kind} {motion} ({', '.join(parts)})"
     return f"{kind} {motion} ({len(bodies)} bodies)"
+
+
+@lru_cache(maxsize=4096)
+def _parse_name(name: str) -> tuple[str, int] | None:
+    """``"car 4"`` → ``("car", 4)``; None for a name without a number (a pure function of
+    the name: remembered, a label asks for the same few names again and again)."""
+    m = _NUMBERED.match(name)
+    return (m.group(1), int(m.group(2))) if m else None
 
 
 def _numbers(noun: str, nums: list[int]) -> str:
@@ -220,51 +228,65 @@ def topology_labels(model, eigenvalues: np.ndarray, shapes: np.ndarray,
         if b in where and m in ("lateral", "yaw"):
             S[where[b], r] = 1.0
     solid_all = S @ fractions
-    moving = fractions.any(axis=0)
+    moving = fractions.any(axis=0).tolist()
     red = model.reduction
+    # every mode's first and second group, oscillation and damping at once; the loop below
+    # reads plain Python numbers (numpy scalars cost more than the arithmetic on them)
+    n_modes = len(eigenvalues)
+    if len(gkeys):
+        first_all = np.argmax(totals_all, axis=0)
+        rest = totals_all.copy()
+        rest[first_all, np.arange(n_modes)] = -1.0
+        second_all = np.argmax(rest, axis=0).tolist() if len(gkeys) > 1 else [None] * n_modes
+        second_share = (rest.max(axis=0).tolist() if len(gkeys) > 1 else [0.0] * n_modes)
+        first_all = first_all.tolist()
+    mag = np.abs(eigenvalues)
+    oscillatory_all = (np.abs(eigenvalues.imag) / (2 * np.pi) > oscillatory_hz).tolist()
+    zeta_all = np.where(mag > 0, -eigenvalues.real / np.where(mag > 0, mag, 1.0), 1.0).tolist()
+    cols = fractions.T.tolist()
+    gear_list = np.asarray(gear_all).tolist()
+    names = {g: [keys[r][0] for r in rows] for g, rows in groups.items()}
     labels = []
     for i, s in enumerate(eigenvalues):
-        col = fractions[:, i]
-        totals = totals_all[:, i]
-        first = int(np.argmax(totals))
-        rest = totals.copy()
-        rest[first] = -1.0
-        second = int(np.argmax(rest)) if len(totals) > 1 else None
-        oscillatory = abs(s.imag) / (2 * np.pi) > oscillatory_hz
-        zeta = -s.real / abs(s) if abs(s) > 0 else 1.0
+        oscillatory = oscillatory_all[i]
         who = None
-        if (solid and oscillatory and zeta < HUNTING_MAX_DAMPING
-                and gear_all[i] >= HUNTING_ENERGY):
-            who = _hunting(red, dict(zip(solid, solid_all[:, i])), shapes[:, i], s, speed)
+        if (solid and oscillatory and zeta_all[i] < HUNTING_MAX_DAMPING
+                and gear_list[i] >= HUNTING_ENERGY):
+            who = _hunting(red, dict(zip(solid, solid_all[:, i].tolist())), shapes[:, i], s,
+                           speed)
         if who is not None:
             label = describe(who, "hunting", kind_of[who[0]])
         elif not moving[i]:                 # no body moves (a mode of internal states only)
             label = "no body motion"
         else:
-            label = _words(keys, col, groups, gkeys[first])
-            if second is not None and totals[second] >= second_fraction:
-                label = _join(label, _words(keys, col, groups, gkeys[second]),
-                              keys, col, groups, gkeys[first], gkeys[second])
+            col = cols[i]
+            first, second = gkeys[first_all[i]], second_all[i]
+            label = _words(names, col, groups, first)
+            if second is not None and second_share[i] >= second_fraction:
+                label = _join(label, _words(names, col, groups, gkeys[second]),
+                              names, col, groups, first, gkeys[second])
         if not oscillatory:
             label += " (aperiodic)"
         labels.append(label)
     return labels
 
 
-def _group_bodies(keys, col, rows) -> list[str]:
-    return _participants({keys[r][0]: col[r] for r in rows})
+def _group_bodies(names, col, groups, g) -> list[str]:
+    """The bodies of group ``g`` that carry its motion in a mode (``col``: the mode's
+    fractions as a list; ``names[g]``: the group's body names, in its rows' order)."""
+    return _participants(dict(zip(names[g], [col[r] for r in groups[g]])))
 
 
-def _words(keys, col, groups, g) -> str:
-    return describe(_group_bodies(keys, col, groups[g]), g[1], g[0])
+def _words(names, col, groups, g) -> str:
+    return describe(_group_bodies(names, col, groups, g), g[1], g[0])
 
 
-def _join(first: str, second: str, keys, col, groups, g1, g2) -> str:
+def _join(first: str, second: str, names, col, groups, g1, g2) -> str:
     """Two motions of one body kind: ``car 4 lateral+roll``, ``car yaw+lateral (cars
     9–13)`` (the bodies of both); of two kinds: ``car 4 lateral+bogie 1 yaw``."""
     if g1[0] == g2[0]:
-        bodies = _group_bodies(keys, col, groups[g1])
-        bodies += [b for b in _group_bodies(keys, col, groups[g2]) if b not in bodies]
+        bodies = _group_bodies(names, col, groups, g1)
+        bodies += [b for b in _group_bodies(names, col, groups, g2) if b not in bodies]
         return describe(bodies, f"{g1[1]}+{g2[1]}", g1[0])
     return f"{first}+{second}"
 

@@ -111,18 +111,19 @@ def kinetic_energy_fractions(model: Model, shapes: np.ndarray) -> tuple[list[str
 
     Returns the category names and an array (n_categories, n_modes) whose columns sum to 1.
     """
+    J, mass, owners = model.body_rows
     cats: list[str] = []
-    for e in model.bodies():
-        for c in e.categories:
-            if c not in cats:
-                cats.append(c)
+    where: dict[str, int] = {}
+    row_cat = np.empty(len(owners), dtype=np.int64)
+    for r, (e, li) in enumerate(owners):
+        c = e.categories[li]
+        if c not in where:
+            where[c] = len(cats)
+            cats.append(c)
+        row_cat[r] = where[c]
     energy = np.zeros((len(cats), shapes.shape[1]))
-    for e in model.bodies():
-        cols = e.columns
-        v = e.J[:, cols] @ shapes[cols]
-        diag = np.diag(e.mass)
-        for li, c in enumerate(e.categories):
-            energy[cats.index(c)] += diag[li] * np.abs(v[li]) ** 2
+    # one product for every body and mode; each category sums its rows' ½ m |v|² (×2)
+    np.add.at(energy, row_cat, mass[:, None] * np.abs(J @ shapes) ** 2)
     total = energy.sum(axis=0)
     total[total == 0] = 1.0
     return cats, energy / total

@@ -11,6 +11,7 @@ into elements, :func:`finish_model` sums them.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -81,6 +82,19 @@ class Model:
 
     def bodies(self) -> tuple[Element, ...]:
         return tuple(e for e in self.elements if e.mass is not None)
+
+    @cached_property
+    def body_rows(self) -> tuple[np.ndarray, np.ndarray, tuple[tuple[Element, int], ...]]:
+        """The body elements' local coordinates stacked, for the modal analysis's energy
+        shares and motions (one product ``J @ shapes`` gives every body's motion in every
+        mode): ``(J (rows, ndof), mass (rows,) [kg, kg·m²], ((element, local index), …))``
+        in the order of :meth:`bodies`."""
+        bodies = self.bodies()
+        if not bodies:
+            return np.zeros((0, self.ndof)), np.zeros(0), ()
+        J = np.vstack([e.J for e in bodies])
+        mass = np.concatenate([np.diag(e.mass) for e in bodies])
+        return J, mass, tuple((e, li) for e in bodies for li in range(e.J.shape[0]))
 
 
 def check_speed(speed: float, name: str = "speed") -> float:

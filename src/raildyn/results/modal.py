@@ -56,14 +56,14 @@ class Layout:
 
 def _motions(model, shapes: np.ndarray) -> dict[str, np.ndarray]:
     """Physical motions of every body for every mode: ``{"car_yaw": (n_cars, n_modes)…}``."""
-    groups: dict[str, list[np.ndarray]] = {}
-    for e in model.bodies():
-        group = e.name.split(" ")[0]
-        cols = e.columns
-        v = e.J[:, cols] @ shapes[cols]
-        for li, local in enumerate(e.local):
-            groups.setdefault(f"{group}_{local}", []).append(v[li])
-    return {k: np.array(v) for k, v in groups.items()}
+    J, _, owners = model.body_rows
+    if not owners:
+        return {}
+    v = J @ shapes                      # every body's local motion in every mode at once
+    groups: dict[str, list[int]] = {}
+    for r, (e, li) in enumerate(owners):
+        groups.setdefault(f"{e.name.split(' ')[0]}_{e.local[li]}", []).append(r)
+    return {k: v[rows] for k, rows in groups.items()}
 
 
 def _absolute(source: str | None) -> str:
