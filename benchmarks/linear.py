@@ -1,8 +1,12 @@
 """Benchmarks of the linear analyses, as ratios against bare LAPACK in the same process.
 
-``modal``: one ``raildyn.modes`` call on the 13-car example (assembly, linearisation, eigen
-solution with shapes, left vectors, condition numbers, labels) divided by one bare
-``numpy.linalg.eig`` of a random real matrix of the same state size. Target ≤ 3.
+``modal``: one ``raildyn.modes`` call on the 13-car example description (assembly,
+linearisation, eigen solution with shapes, left vectors, condition numbers, labels) divided by
+one bare ``numpy.linalg.eig`` of a random real matrix of the same state size: ``ratio``, target
+≤ 1.5 (issue vehicle-topology). Nothing is kept between calls: every call assembles the model.
+Extra fields: ``ratio_1thread`` (the bare eig on one BLAS thread, as ``modes`` runs its dense
+algebra) and ``ratio_assembled`` (``modes`` of the model assembled once: the analysis alone,
+what each speed of a sweep over an assembled model costs).
 
 ``stability``: a 200-speed ``raildyn.stability`` divided by 200 bare ``numpy.linalg.eig``
 calls. Target ≤ 2.
@@ -32,11 +36,18 @@ def modal(repeat: int = 15) -> dict:
     train = raildyn.load(EXAMPLE)
     n = raildyn.assemble(train).n_states
     a = np.random.default_rng(0).normal(size=(n, n))
-    raildyn.modes(train, 50.0)           # warm caches
+    from raildyn.threads import single_blas_thread
+    model = raildyn.assemble(train)
+    raildyn.modes(train, 50.0)           # warm caches (imports, the BLAS thread controller)
     t_modes = _best(lambda: raildyn.modes(train, 50.0), repeat)
     t_eig = _best(lambda: np.linalg.eig(a), repeat)
+    with single_blas_thread():
+        t_eig1 = _best(lambda: np.linalg.eig(a), repeat)
+    t_assembled = _best(lambda: raildyn.modes(model, 50.0), repeat)
     return {"name": "modal", "states": n, "modes_s": t_modes, "bare_eig_s": t_eig,
-            "ratio": t_modes / t_eig, "target_ratio": 3.0}
+            "ratio": t_modes / t_eig, "target_ratio": 1.5,
+            "bare_eig_1thread_s": t_eig1, "ratio_1thread": t_modes / t_eig1,
+            "modes_assembled_s": t_assembled, "ratio_assembled": t_assembled / t_eig}
 
 
 def stability(repeat: int = 3) -> dict:

@@ -246,6 +246,8 @@ def topology_labels(model, eigenvalues: np.ndarray, shapes: np.ndarray,
     cols = fractions.T.tolist()
     gear_list = np.asarray(gear_all).tolist()
     names = {g: [keys[r][0] for r in rows] for g, rows in groups.items()}
+    # a conjugate pair has the same energy shares to the bit: its words are made once
+    words: dict[bytes, str] = {}
     labels = []
     for i, s in enumerate(eigenvalues):
         oscillatory = oscillatory_all[i]
@@ -259,12 +261,16 @@ def topology_labels(model, eigenvalues: np.ndarray, shapes: np.ndarray,
         elif not moving[i]:                 # no body moves (a mode of internal states only)
             label = "no body motion"
         else:
-            col = cols[i]
-            first, second = gkeys[first_all[i]], second_all[i]
-            label = _words(names, col, groups, first)
-            if second is not None and second_share[i] >= second_fraction:
-                label = _join(label, _words(names, col, groups, gkeys[second]),
-                              names, col, groups, first, gkeys[second])
+            seen = fractions[:, i].tobytes()
+            label = words.get(seen)
+            if label is None:
+                col = cols[i]
+                first, second = gkeys[first_all[i]], second_all[i]
+                label = _words(names, col, groups, first)
+                if second is not None and second_share[i] >= second_fraction:
+                    label = _join(label, _words(names, col, groups, gkeys[second]),
+                                  names, col, groups, first, gkeys[second])
+                words[seen] = label
         if not oscillatory:
             label += " (aperiodic)"
         labels.append(label)

@@ -125,7 +125,7 @@ class Element:
     def columns(self) -> np.ndarray:
         """Indices of the independent coordinates the element depends on (the nonzero columns
         of J): an element touches a few neighbouring coordinates whatever the train's size."""
-        return np.flatnonzero(np.any(self.J != 0.0, axis=0))
+        return np.flatnonzero((self.J != 0.0).any(axis=0))
 
     def project_compact(self, local_matrix: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``Jᵀ A J`` restricted to :attr:`columns`: ``(columns, block)`` with

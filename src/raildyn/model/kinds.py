@@ -146,7 +146,7 @@ def _relative_rotation(c: Connection, red: Reduction) -> tuple[np.ndarray, np.nd
 
 def _element(c: Connection, J, E, local, units, stiffness, damping, index=None, kind=None,
              **extra) -> Element:
-    has_input = E is not None and np.any(E != 0.0)
+    has_input = E is not None and bool((np.asarray(E) != 0.0).any())
     return Element(name=c.name, kind=kind or c.kind, J=np.array(J), local=tuple(local),
                    local_units=tuple(units), stiffness=stiffness, damping=damping,
                    index=c.station if index is None else index,

@@ -38,7 +38,7 @@ Small-rotation kinematics of a marker at p = (p_x, p_y, p_z) from the body's ref
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 import scipy.linalg
@@ -284,11 +284,12 @@ class Reduction:
         """Dense (T rows, T_r rows) of the given degrees of freedom of a body (zeros where
         held)."""
         cq, bq, cr, br = self._block(body)
-        sel = [_DOF[d] for d in dofs]
-        Tq = np.zeros((len(sel), self.T.shape[1]))
+        sel = _selection(tuple(dofs))
+        Tq = np.zeros((len(dofs), self.T.shape[1]))
         Tq[:, cq] = bq[sel]
-        Tr = np.zeros((len(sel), self.T_r.shape[1]))
-        Tr[:, cr] = br[sel]
+        Tr = np.zeros((len(dofs), self.T_r.shape[1]))
+        if cr.size:
+            Tr[:, cr] = br[sel]
         return Tq, Tr
 
     @cached_property
@@ -325,16 +326,20 @@ class Reduction:
         track's cant at its body's station for its roll (module docstring)."""
         b = self.topology.body(body)
         m = b.marker(marker)
-        Tq, Tr = self.rows(body)
-        y, z, phi, chi, psi = range(5)
+        A = _marker_matrix(m.x, m.y, m.z)
+        phi = _DOF["roll"]
         if m.roll == "track":
+            Tq, Tr = self.rows(body)
             Tq[phi] = 0.0
             Tr[phi] = cant_row(self.topology.n_inputs, b.station, self.semi_gauge)
-        A = np.zeros((3, 5))
-        A[0, chi], A[0, psi] = m.z, -m.y
-        A[1, y], A[1, psi], A[1, phi] = 1.0, m.x, -m.z
-        A[2, z], A[2, phi], A[2, chi] = 1.0, m.y, -m.x
-        return A @ Tq, A @ Tr
+            return A @ Tq, A @ Tr
+        # on the body's nonzero columns only (the rest of A T is zero)
+        cq, bq, cr, br = self._block(body)
+        Jq = np.zeros((3, self.T.shape[1]))
+        Jq[:, cq] = A @ bq
+        Jr = np.zeros((3, self.T_r.shape[1]))
+        Jr[:, cr] = A @ br
+        return Jq, Jr
 
     def rotation_rows(self, body: str, marker: str | None = None
                       ) -> tuple[np.ndarray, np.ndarray]:
@@ -347,6 +352,30 @@ class Reduction:
                 Tq[0] = 0.0
                 Tr[0] = cant_row(self.topology.n_inputs, b.station, self.semi_gauge)
         return Tq, Tr
+
+
+@lru_cache(maxsize=4096)
+def _marker_matrix(x: float, y: float, z: float) -> np.ndarray:
+    """(d_x, d_y, d_z) of a point at (x, y, z) from the reference point over the body's
+    (y, z, φ, χ, ψ) (module docstring), read-only: remembered per position, the same
+    markers are asked for by every element that uses them."""
+    A = np.zeros((3, 5))
+    iy, iz, phi, chi, psi = range(5)
+    A[0, chi], A[0, psi] = z, -y
+    A[1, iy], A[1, psi], A[1, phi] = 1.0, x, -z
+    A[2, iz], A[2, phi], A[2, chi] = 1.0, y, -x
+    A.setflags(write=False)
+    return A
+
+
+@lru_cache(maxsize=64)
+def _selection(dofs: tuple[str, ...]):
+    """Rows of :data:`BODY_DOFS` order picking ``dofs``: a slice when they are consecutive
+    (a view, no copy), else a list."""
+    sel = [_DOF[d] for d in dofs]
+    if sel and sel == list(range(sel[0], sel[0] + len(sel))):
+        return slice(sel[0], sel[0] + len(sel))
+    return sel
 
 
 def _dense_rows(m, idx) -> np.ndarray:

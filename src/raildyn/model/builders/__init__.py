@@ -63,7 +63,7 @@ def body_elements(red: Reduction, extra_stiffness: dict | None = None) -> list[E
             categories=tuple(cats[d] for d in dofs),
             mass=np.diag([mass_of[d] for d in dofs]), damping_times_speed=gyro,
             stiffness=extra_stiffness.get(b.name), index=_body_index(b),
-            E=Tr if np.any(Tr) else None))
+            E=Tr if Tr.any() else None))
     return out
 
 
@@ -82,27 +82,34 @@ def static_deflection(red: Reduction, elements, gravity: float
     out); series (Maxwell) elements carry no static force, their dampers relax. Each element
     adds its own few columns to a sparse K (linear in the train's size)."""
     n = red.T.shape[1]
+    vert = [i for (b, d), i in red.index.items() if d in ("z", "pitch")]
+    sel = np.unique(red.T[vert].indices)           # the coordinates they move with
+    # K over the coordinates ``sel`` only: every element's block, its entries outside sel
+    # dropped (lateral elements drop out whole)
+    local = np.full(n, -1, dtype=np.int64)
+    local[sel] = np.arange(sel.size)
     rows, cols, vals = [], [], []
     for e in elements:
         if e.stiffness is not None and e.mass is None and e.kind != "contact":
             c, block = e.project_compact(e.stiffness)
-            rows.append(np.repeat(c, c.size))
-            cols.append(np.tile(c, c.size))
+            lc = local[c]
+            rows.append(np.repeat(lc, c.size))
+            cols.append(np.tile(lc, c.size))
             vals.append(block.ravel())
-    K = scipy.sparse.csc_matrix((np.concatenate(vals), (np.concatenate(rows),
-                                                        np.concatenate(cols))), shape=(n, n))
+    rows, cols, vals = (np.concatenate(a) if a else np.zeros(0) for a in (rows, cols, vals))
+    keep = (rows >= 0) & (cols >= 0)
+    K = scipy.sparse.csc_matrix((vals[keep], (rows[keep], cols[keep])),
+                                shape=(sel.size, sel.size))
     F_b = np.zeros(red.T.shape[0])
     for b in red.topology.bodies:
         i = red.index.get((b.name, "z"))
         if i is not None:
             F_b[i] = -b.mass * gravity
-    vert = [i for (b, d), i in red.index.items() if d in ("z", "pitch")]
-    sel = np.unique(red.T[vert].indices)           # the coordinates they move with
     q = np.zeros(n)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("error", scipy.sparse.linalg.MatrixRankWarning)
-            q[sel] = scipy.sparse.linalg.spsolve(K[sel][:, sel], (red.T.T @ F_b)[sel])
+            q[sel] = scipy.sparse.linalg.spsolve(K, (red.T.T @ F_b)[sel])
     except (RuntimeError, scipy.sparse.linalg.MatrixRankWarning):
         q[sel] = np.nan
     if not np.all(np.isfinite(q)):
