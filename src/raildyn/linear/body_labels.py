@@ -173,6 +173,38 @@ def _participants(shares: dict[str, float]) -> list[str]:
     return out + [b for b in order[len(out):] if shares[b] >= floor and shares[b] > 0.0]
 
 
+class _Participants:
+    """:func:`_participants` of one group's bodies in every mode, sorted and counted at once:
+    ``F`` (bodies, modes) their shares in the group's row order, ``names`` the bodies; the
+    same sums in the same order as the one-mode version (a stable sort by share, sequential
+    sums). ``self[i]``: the bodies of mode i."""
+
+    def __init__(self, names: list[str], F: np.ndarray):
+        self.names = names
+        self.order, self.keep = _participant_order(F)
+
+    def __getitem__(self, i: int) -> list[str]:
+        names = self.names
+        return [names[b] for b, kept in zip(self.order[i], self.keep[i]) if kept]
+
+
+def _participant_order(F: np.ndarray) -> tuple[list, list]:
+    """Per mode: the bodies' order by share and whether each (in that order) is named."""
+    k, n_modes = F.shape
+    order = np.argsort(-F, axis=0, kind="stable")
+    S = np.take_along_axis(F, order, axis=0)
+    total = F[0].copy()
+    for r in range(1, k):
+        total += F[r]
+    total[total == 0.0] = 1.0
+    reached = np.cumsum(S, axis=0) >= PARTICIPATION_FRACTION * total - 1e-12
+    n_out = np.where(reached.any(axis=0), np.argmax(reached, axis=0) + 1, k)
+    floor = 0.9 * S[n_out - 1, np.arange(n_modes)]
+    extra = (np.arange(k)[:, None] >= n_out) & (S >= floor) & (S > 0.0)
+    keep = (np.arange(k)[:, None] < n_out) | extra
+    return order.T.tolist(), keep.T.tolist()
+
+
 def _solid_wheelsets(model) -> set[str]:
     """Running-gear bodies on a solid axle (lateral, yaw and a station): the description's
     running gears say which (``wheels = "solid"``), else every body of kind ``"wheelset"``."""
@@ -243,9 +275,11 @@ def topology_labels(model, eigenvalues: np.ndarray, shapes: np.ndarray,
     mag = np.abs(eigenvalues)
     oscillatory_all = (np.abs(eigenvalues.imag) / (2 * np.pi) > oscillatory_hz).tolist()
     zeta_all = np.where(mag > 0, -eigenvalues.real / np.where(mag > 0, mag, 1.0), 1.0).tolist()
-    cols = fractions.T.tolist()
     gear_list = np.asarray(gear_all).tolist()
     names = {g: [keys[r][0] for r in rows] for g, rows in groups.items()}
+    # each group's bodies that carry its motion, every mode at once
+    parts = {g: _Participants(names[g], fractions[rows])
+             for g, rows in groups.items()}
     # a conjugate pair has the same energy shares to the bit: its words are made once
     words: dict[bytes, str] = {}
     labels = []
@@ -264,12 +298,12 @@ def topology_labels(model, eigenvalues: np.ndarray, shapes: np.ndarray,
             seen = fractions[:, i].tobytes()
             label = words.get(seen)
             if label is None:
-                col = cols[i]
                 first, second = gkeys[first_all[i]], second_all[i]
-                label = _words(names, col, groups, first)
+                label = _words(parts[first][i], first)
                 if second is not None and second_share[i] >= second_fraction:
-                    label = _join(label, _words(names, col, groups, gkeys[second]),
-                                  names, col, groups, first, gkeys[second])
+                    g2 = gkeys[second]
+                    label = _join(label, _words(parts[g2][i], g2), parts[first][i],
+                                  parts[g2][i], first, g2)
                 words[seen] = label
         if not oscillatory:
             label += " (aperiodic)"
@@ -277,22 +311,17 @@ def topology_labels(model, eigenvalues: np.ndarray, shapes: np.ndarray,
     return labels
 
 
-def _group_bodies(names, col, groups, g) -> list[str]:
-    """The bodies of group ``g`` that carry its motion in a mode (``col``: the mode's
-    fractions as a list; ``names[g]``: the group's body names, in its rows' order)."""
-    return _participants(dict(zip(names[g], [col[r] for r in groups[g]])))
+def _words(bodies: list[str], g) -> str:
+    """Words for group ``g`` = (kind, motion) carried by ``bodies``."""
+    return describe(bodies, g[1], g[0])
 
 
-def _words(names, col, groups, g) -> str:
-    return describe(_group_bodies(names, col, groups, g), g[1], g[0])
-
-
-def _join(first: str, second: str, names, col, groups, g1, g2) -> str:
+def _join(first: str, second: str, bodies1: list[str], bodies2: list[str], g1, g2) -> str:
     """Two motions of one body kind: ``car 4 lateral+roll``, ``car yaw+lateral (cars
     9–13)`` (the bodies of both); of two kinds: ``car 4 lateral+bogie 1 yaw``."""
     if g1[0] == g2[0]:
-        bodies = _group_bodies(names, col, groups, g1)
-        bodies += [b for b in _group_bodies(names, col, groups, g2) if b not in bodies]
+        bodies = list(bodies1)
+        bodies += [b for b in bodies2 if b not in bodies]
         return describe(bodies, f"{g1[1]}+{g2[1]}", g1[0])
     return f"{first}+{second}"
 
