@@ -124,6 +124,17 @@ MIN_SPEED = 0.1
 
 
 
+def _summed(index: list, values: list, nd: int) -> np.ndarray:
+    """The dense (nd, nd) sum of the blocks' values at their flat indices, in order (as
+    ``np.bincount``). Added into fresh zeros: only the memory pages that hold an entry are
+    written (a long train's matrices are banded; a full pass over nd² entries per matrix was
+    the assembly's largest cost at 400 cars)."""
+    out = np.zeros(nd * nd)
+    if index:
+        np.add.at(out, np.concatenate(index), np.concatenate(values))
+    return out.reshape(nd, nd)
+
+
 def finish_model(description, names, elements, loads, geo, is_rig=False, notes=(),
                  reduction=None) -> Model:
     """Sum the elements' local matrices into the model's (the last step of every assembly,
@@ -144,9 +155,7 @@ def finish_model(description, names, elements, loads, geo, is_rig=False, notes=(
             if local is not None:
                 index[key].append(flat)
                 values[key].append((jc.T @ local @ jc).ravel())
-    mats = {key: (np.bincount(np.concatenate(index[key]), np.concatenate(values[key]),
-                              minlength=nd * nd).reshape(nd, nd) if index[key]
-                  else np.zeros((nd, nd))) for key, _ in keys}
+    mats = {key: _summed(index[key], values[key], nd) for key, _ in keys}
     ni = sum(e.n_internal for e in elements)
     mats["Sf"], mats["Sq"], mats["Ss"] = np.zeros((nd, ni)), np.zeros((ni, nd)), np.zeros((ni, ni))
     i = 0

@@ -42,6 +42,7 @@ from functools import cached_property, lru_cache
 
 import numpy as np
 import scipy.linalg
+import scipy.linalg.lapack
 import scipy.sparse
 import scipy.sparse.linalg
 
@@ -231,8 +232,8 @@ class Topology:
 
     def check(self) -> None:
         """Names unique and known, no element from a body to itself (errors name the field)."""
-        names = [b.name for b in self.bodies]
-        dup = {n for n in names if names.count(n) > 1}
+        seen: set[str] = set()
+        dup = {b.name for b in self.bodies if b.name in seen or seen.add(b.name)}
         if dup:
             raise InputError("bodies", f"duplicate body names {sorted(dup)}")
         for b in self.bodies:
@@ -572,27 +573,29 @@ def _solve(A, nc: int, n: int, nr: int, inputs, topology: Topology):
     order = _train_order(topology)
     pos = np.empty(nb, dtype=np.int64)
     pos[order] = np.arange(nb)
-    Ac = A.tocoo()
-    cpos = pos[Ac.col]
-    rmin = np.full(nb, nb, dtype=np.int64)
-    rmax = np.full(nb, -1, dtype=np.int64)
-    np.minimum.at(rmin, Ac.row, cpos)
-    np.maximum.at(rmax, Ac.row, cpos)
+    Ar = A.tocsr()
+    cpos = pos[Ar.indices]
+    row_of = np.repeat(np.arange(nb), np.diff(Ar.indptr))
+    rmin, rmax = _segment_min_max(cpos, Ar.indptr, nb)
     rorder = np.lexsort((rmax, rmin))             # equations by the first dof they touch
     rpos = np.empty(nb, dtype=np.int64)
     rpos[rorder] = np.arange(nb)
-    Ap = scipy.sparse.csr_matrix((Ac.data, (rpos[Ac.row], cpos)), shape=(nb, nb))
-    rmin_s, reach = rmin[rorder], np.maximum.accumulate(rmax[rorder])
-    Bp = B.tocoo()
-    brow = rpos[Bp.row]
-    # span of each column's right-hand side: the dofs its equations touch
-    lo = np.full(ncol, nb, dtype=np.int64)
-    hi = np.full(ncol, -1, dtype=np.int64)
-    np.minimum.at(lo, Bp.col, rmin_s[brow])
-    np.maximum.at(hi, Bp.col, rmax[rorder][brow])
+    Ap = scipy.sparse.csr_matrix((Ar.data, (rpos[row_of], cpos)), shape=(nb, nb))
+    rmin_s, rmax_s = rmin[rorder], rmax[rorder]
+    reach = np.maximum.accumulate(rmax_s)
+    # the right-hand sides with rows in the equations' order, and the span of each: the
+    # dofs its equations touch
+    Bc = B.tocsc()
+    Bc.sort_indices()
+    brow = rpos[Bc.indices]
+    lo = _segment_min_max(rmin_s[brow], Bc.indptr, ncol)[0]
+    hi = _segment_min_max(rmax_s[brow], Bc.indptr, ncol)[1]
     live = np.flatnonzero(hi >= 0)                # a column with a zero right-hand side: x = 0
     live = live[np.argsort(lo[live], kind="stable")]
-    Bcsc = scipy.sparse.csc_matrix((Bp.data, (brow, Bp.col)), shape=B.shape)
+    # the live columns in block order: a block's right-hand side is a run of columns whose
+    # entries are scattered into a dense window
+    Bl = scipy.sparse.csc_matrix((Bc.data, brow, Bc.indptr), shape=B.shape)[:, live]
+    Bl.sort_indices()
     blocks, k = [], 0
     while k < live.size:
         stop, top = k + 1, hi[live[k]]
@@ -600,12 +603,16 @@ def _solve(A, nc: int, n: int, nr: int, inputs, topology: Topology):
                and max(top, hi[live[stop]]) - lo[live[k]] < _SPAN):
             top = max(top, hi[live[stop]])
             stop += 1
-        blocks.append((live[k:stop], int(lo[live[k]]), int(top)))
+        blocks.append((k, stop, int(lo[live[k]]), int(top)))
         k = stop
     out_r, out_c, out_v = [], [], []
     big = 0.0
     with single_blas_thread():
-        for cols, span_lo, span_hi in blocks:
+        for k0, k1, span_lo, span_hi in blocks:
+            cols = live[k0:k1]
+            a, b = Bl.indptr[k0], Bl.indptr[k1]
+            b_rows, b_vals = Bl.indices[a:b], Bl.data[a:b]
+            b_cols = np.repeat(np.arange(k1 - k0), np.diff(Bl.indptr[k0:k1 + 1]))
             margin = _MARGIN
             while True:
                 u0, u1 = max(0, span_lo - margin), min(nb, span_hi + 1 + margin)
@@ -615,7 +622,8 @@ def _solve(A, nc: int, n: int, nr: int, inputs, topology: Topology):
                 r0 = int(np.searchsorted(reach, u0, "left"))
                 r1 = int(np.searchsorted(rmin_s, u1, "left"))
                 sub = Ap[r0:r1, u0:u1].toarray()
-                rhs = Bcsc[:, cols][r0:r1].toarray()
+                rhs = np.zeros((r1 - r0, k1 - k0))
+                rhs[b_rows - r0, b_cols] = b_vals     # every entry is in the window's rows
                 x = _window_solve(sub, rhs)
                 if x is not None:
                     rws = order[u0:u1]
@@ -635,6 +643,18 @@ def _solve(A, nc: int, n: int, nr: int, inputs, topology: Topology):
     return scipy.sparse.csc_matrix((v[keep], (r[keep], c[keep])), shape=(nb, ncol))
 
 
+def _segment_min_max(values: np.ndarray, indptr: np.ndarray, n: int):
+    """Minimum and maximum of ``values`` over each of the n segments of a compressed
+    matrix's ``indptr`` (an empty segment gives the int64 maximum and -1)."""
+    lo = np.full(n, np.iinfo(np.int64).max, dtype=np.int64)
+    hi = np.full(n, -1, dtype=np.int64)
+    full = np.flatnonzero(np.diff(indptr) > 0)
+    if full.size:
+        lo[full] = np.minimum.reduceat(values, indptr[full])
+        hi[full] = np.maximum.reduceat(values, indptr[full])
+    return lo, hi
+
+
 def _window_solve(sub: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:
     """The solution of ``sub x = rhs`` (tall, full column rank), or None when there is none
     to round-off (residual above 1e-12 of the products' scale) or ``sub`` is rank deficient:
@@ -642,15 +662,19 @@ def _window_solve(sub: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:
     m, u = sub.shape
     if m < u:
         return None
-    p, low, up = scipy.linalg.lu(sub, p_indices=True, check_finite=False)
-    d = np.abs(np.diag(up))
+    # LAPACK getrf of the tall matrix: sub[perm] = L U, L (m, u) unit lower trapezoidal
+    lu, piv, info = scipy.linalg.lapack.dgetrf(sub)
+    d = np.abs(np.diag(lu[:u]))
     scale = np.abs(sub).max(initial=0.0)
-    if d.size and d.min() <= 1e-13 * scale:
+    if info != 0 or (d.size and d.min() <= 1e-13 * scale):
         return None
-    sel = np.argsort(p)[:u]                        # sub[sel] = low[:u] @ up
-    y = scipy.linalg.solve_triangular(low[:u], rhs[sel], lower=True, unit_diagonal=True,
+    perm = list(range(m))
+    for i, p in enumerate(piv.tolist()):          # the row interchanges, in order
+        perm[i], perm[p] = perm[p], perm[i]
+    sel = perm[:u]                                 # sub[sel] = L[:u] U
+    y = scipy.linalg.solve_triangular(lu[:u], rhs[sel], lower=True, unit_diagonal=True,
                                       check_finite=False)
-    x = scipy.linalg.solve_triangular(up, y, check_finite=False)
+    x = scipy.linalg.solve_triangular(lu[:u], y, check_finite=False)
     if np.abs(sub @ x - rhs).max(initial=0.0) > 1e-12 * max(1.0, np.abs(x).max()) * max(
             1.0, scale):
         return None
