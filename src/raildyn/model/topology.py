@@ -394,11 +394,11 @@ def _compact_by_body(m, owner: np.ndarray, slot: np.ndarray, n_bodies: int):
     """A CSR matrix's rows grouped by body on each body's nonzero columns: ``(columns,
     (5, total) rows, offsets)`` (row i belongs to body ``owner[i]`` as its degree of freedom
     ``slot[i]`` of :data:`BODY_DOFS`)."""
-    coo = m.tocoo()
-    key = owner[coo.row] * m.shape[1] + coo.col
+    row = np.repeat(np.arange(m.shape[0]), np.diff(m.indptr))
+    key = owner[row] * m.shape[1] + m.indices
     pairs, inv = np.unique(key, return_inverse=True)
     rows = np.zeros((len(BODY_DOFS), pairs.size))
-    rows[slot[coo.row], inv] = coo.data
+    rows[slot[row], inv] = m.data
     offsets = np.searchsorted(pairs // max(m.shape[1], 1), np.arange(n_bodies + 1))
     return pairs % max(m.shape[1], 1), rows, offsets
 
@@ -502,14 +502,27 @@ def eliminate(topology: Topology, semi_gauge: float) -> Reduction:
     if X is None:
         raise ModelError("the constraints and independent coordinates do not determine the "
                          "bodies' motion: " + _undetermined(topology, A.toarray(), index))
-    T, T_r = scipy.sparse.csr_matrix(X[:, :n]), scipy.sparse.csr_matrix(X[:, n:])
+    if isinstance(X, np.ndarray):
+        T, T_r = _dense_to_csr(X[:, :n]), _dense_to_csr(X[:, n:])
+    else:
+        T, T_r = X[:, :n].tocsr(), X[:, n:].tocsr()
+        T.sort_indices()
+        T_r.sort_indices()
     for m in (T, T_r):
-        m.sort_indices()
         for a in (m.data, m.indices, m.indptr):
             a.setflags(write=False)
     units = tuple(q.unit for q in topology.coordinates)
     return Reduction(topology, index, T, T_r, tuple(q.name for q in topology.coordinates), units,
                      semi_gauge)
+
+
+def _dense_to_csr(x: np.ndarray) -> scipy.sparse.csr_matrix:
+    """A dense matrix's nonzero entries as CSR (sorted indices), built from its nonzero
+    pattern directly."""
+    r, c = np.nonzero(x)
+    indptr = np.zeros(x.shape[0] + 1, dtype=np.int32)
+    np.cumsum(np.bincount(r, minlength=x.shape[0]), out=indptr[1:])
+    return scipy.sparse.csr_matrix((x[r, c], c.astype(np.int32), indptr), shape=x.shape)
 
 
 def _train_order(topology: Topology) -> np.ndarray:

@@ -83,7 +83,9 @@ def static_deflection(red: Reduction, elements, gravity: float
     adds its own few columns to a sparse K (linear in the train's size)."""
     n = red.T.shape[1]
     vert = [i for (b, d), i in red.index.items() if d in ("z", "pitch")]
-    sel = np.unique(red.T[vert].indices)           # the coordinates they move with
+    ptr = red.T.indptr                              # the coordinates they move with:
+    sel = np.unique(np.concatenate([red.T.indices[ptr[i]:ptr[i + 1]] for i in vert]
+                                   + [np.zeros(0, dtype=red.T.indices.dtype)]))
     # K over the coordinates ``sel`` only: every element's block, its entries outside sel
     # dropped (lateral elements drop out whole)
     local = np.full(n, -1, dtype=np.int64)
