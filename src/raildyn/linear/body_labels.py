@@ -61,7 +61,8 @@ RUNNING_GEAR_KINDS = ("wheelset", "rodal", "bogie")
 _NUMBERED = re.compile(r"^(.*\S)\s+(\d+)$")
 
 
-def body_energy_fractions(model, shapes: np.ndarray) -> tuple[list[tuple[str, str]],
+def body_energy_fractions(model, shapes: np.ndarray, motions=None
+                          ) -> tuple[list[tuple[str, str]],
                                                               np.ndarray]:
     """Share of each body's motion in the kinetic energy of each mode.
 
@@ -71,6 +72,8 @@ def body_energy_fractions(model, shapes: np.ndarray) -> tuple[list[tuple[str, st
         A linear model (``model.reduction`` not needed: the body elements carry the motions).
     shapes : ndarray of complex (ndof, n_modes)
         Mode shapes q (or their velocities: the shares are the same).
+    motions : ndarray, optional
+        ``model.body_rows[0] @ shapes`` when the caller has it already.
 
     Returns
     -------
@@ -93,7 +96,8 @@ def body_energy_fractions(model, shapes: np.ndarray) -> tuple[list[tuple[str, st
         row_key[r] = where[key]
     energy = np.zeros((len(keys), shapes.shape[1]))
     # one product for every body and mode; a key sums its local coordinates' ½ m |v|² (×2)
-    np.add.at(energy, row_key, mass[:, None] * np.abs(J @ shapes) ** 2)
+    v = J @ shapes if motions is None else motions
+    np.add.at(energy, row_key, mass[:, None] * np.abs(v) ** 2)
     total = energy.sum(axis=0)
     total[total == 0] = 1.0
     return keys, energy / total

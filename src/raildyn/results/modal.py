@@ -54,12 +54,14 @@ class Layout:
                    np.array([c.cg_height for c in t.cars]), t.contact.e0)
 
 
-def _motions(model, shapes: np.ndarray) -> dict[str, np.ndarray]:
-    """Physical motions of every body for every mode: ``{"car_yaw": (n_cars, n_modes)…}``."""
+def _motions(model, shapes: np.ndarray, v=None) -> dict[str, np.ndarray]:
+    """Physical motions of every body for every mode: ``{"car_yaw": (n_cars, n_modes)…}``
+    (``v``: ``model.body_rows[0] @ shapes`` when the caller has it already)."""
     J, _, owners = model.body_rows
     if not owners:
         return {}
-    v = J @ shapes                      # every body's local motion in every mode at once
+    if v is None:
+        v = J @ shapes                  # every body's local motion in every mode at once
     groups: dict[str, list[int]] = {}
     for r, (e, li) in enumerate(owners):
         groups.setdefault(f"{e.name.split(' ')[0]}_{e.local[li]}", []).append(r)
@@ -124,7 +126,8 @@ class ModalResult:
 
     @classmethod
     def from_model(cls, model, *, speed, eigenvalues, shapes, labels, condition,
-                   energy_categories, energy_fractions, body_fractions=None) -> "ModalResult":
+                   energy_categories, energy_fractions, body_fractions=None,
+                   body_motions=None) -> "ModalResult":
         cart = None
         n_rodales = getattr(model.description, "n_rodales", None)
         if not model.is_rig and n_rodales and model.ndof == 4 * n_rodales - 1:
@@ -132,7 +135,7 @@ class ModalResult:
             cart = TrainCoordinates(model.description.n_rodales).cartesian_count()
         return cls(name=model.description.name, speed=speed, eigenvalues=eigenvalues,
                    labels=labels, condition=condition, shapes=shapes,
-                   coordinate_names=model.coordinate_names, motions=_motions(model, shapes),
+                   coordinate_names=model.coordinate_names, motions=_motions(model, shapes, body_motions),
                    energy_categories=energy_categories, energy_fractions=energy_fractions,
                    layout=Layout.from_model(model), notes=model.notes, cartesian_count=cart,
                    source=model.description.source,
