@@ -157,6 +157,7 @@ def test_long_train_elimination_is_the_dense_solution_and_stays_local(cars):
     T, T_r of the dense solve to round-off, and a body's row touches as many coordinates as
     in a 30-car set: the elimination's output grows linearly with the train."""
     from pathlib import Path
+
     from raildyn.model.builders.talgo import talgo_topology
     from raildyn.spec.train import load
     ex = Path(__file__).resolve().parents[2] / "examples" / "talgo_like_5.toml"
