@@ -133,8 +133,9 @@ class BodyShapes:
 
 def _sizes(body, semi_gauge: float) -> tuple[float, float, float]:
     """Length, width, depth of a body's drawn box [m] (module docstring)."""
-    pts = np.array([[m.x, m.y, m.z] for m in body.markers]).reshape(-1, 3)
-    half = np.abs(pts).max(axis=0) if pts.size else np.zeros(3)
+    # the markers' largest |x|, |y|, |z| (plain floats: a body has a handful of markers)
+    half = [max((abs(float(getattr(m, a))) for m in body.markers), default=0.0)
+            for a in ("x", "y", "z")]
     wheel = body.wheel_radius > 0.0
     length = 2 * half[0] if half[0] > 0 else (2 * body.wheel_radius if wheel else DEFAULT_SIZE)
     width = 2 * half[1] if half[1] > 0 else (
