@@ -233,7 +233,9 @@ class Topology:
     def check(self) -> None:
         """Names unique and known, no element from a body to itself (errors name the field)."""
         seen: set[str] = set()
-        dup = {b.name for b in self.bodies if b.name in seen or seen.add(b.name)}
+        dup: set[str] = set()
+        for b in self.bodies:
+            (dup if b.name in seen else seen).add(b.name)
         if dup:
             raise InputError("bodies", f"duplicate body names {sorted(dup)}")
         for b in self.bodies:
