@@ -29,6 +29,7 @@ The bodies named are the fewest that hold ``PARTICIPATION_FRACTION`` of the moti
 from __future__ import annotations
 
 import re
+from functools import lru_cache
 
 import numpy as np
 
@@ -60,7 +61,8 @@ RUNNING_GEAR_KINDS = ("wheelset", "rodal", "bogie")
 _NUMBERED = re.compile(r"^(.*\S)\s+(\d+)$")
 
 
-def body_energy_fractions(model, shapes: np.ndarray) -> tuple[list[tuple[str, str]],
+def body_energy_fractions(model, shapes: np.ndarray, motions=None
+                          ) -> tuple[list[tuple[str, str]],
                                                               np.ndarray]:
     """Share of each body's motion in the kinetic energy of each mode.
 
@@ -70,6 +72,8 @@ def body_energy_fractions(model, shapes: np.ndarray) -> tuple[list[tuple[str, st
         A linear model (``model.reduction`` not needed: the body elements carry the motions).
     shapes : ndarray of complex (ndof, n_modes)
         Mode shapes q (or their velocities: the shares are the same).
+    motions : ndarray, optional
+        ``model.body_rows[0] @ shapes`` when the caller has it already.
 
     Returns
     -------
@@ -80,20 +84,20 @@ def body_energy_fractions(model, shapes: np.ndarray) -> tuple[list[tuple[str, st
     fractions : ndarray (len(keys), n_modes)
         ½ m |v|² of each key over the mode's total [-]; each column sums to 1.
     """
+    J, mass, owners = model.body_rows
     keys: list[tuple[str, str]] = []
     where: dict[tuple[str, str], int] = {}
-    rows = []
-    for e in model.bodies():
-        v = e.J[:, e.columns] @ shapes[e.columns]
-        diag = np.diag(e.mass)
-        for li, cat in enumerate(e.categories):
-            key = (e.name, _motion(cat))
-            if key not in where:
-                where[key] = len(keys)
-                keys.append(key)
-                rows.append(np.zeros(shapes.shape[1]))
-            rows[where[key]] = rows[where[key]] + diag[li] * np.abs(v[li]) ** 2
-    energy = np.array(rows).reshape(len(keys), shapes.shape[1])
+    row_key = np.empty(len(owners), dtype=np.int64)
+    for r, (e, li) in enumerate(owners):
+        key = (e.name, _motion(e.categories[li]))
+        if key not in where:
+            where[key] = len(keys)
+            keys.append(key)
+        row_key[r] = where[key]
+    energy = np.zeros((len(keys), shapes.shape[1]))
+    # one product for every body and mode; a key sums its local coordinates' ½ m |v|² (×2)
+    v = J @ shapes if motions is None else motions
+    np.add.at(energy, row_key, mass[:, None] * np.abs(v) ** 2)
     total = energy.sum(axis=0)
     total[total == 0] = 1.0
     return keys, energy / total
@@ -121,9 +125,9 @@ def describe(bodies: list[str], motion: str, kind: str) -> str:
     numbered: dict[str, list[int]] = {}
     others = []
     for b in bodies:
-        m = _NUMBERED.match(b)
-        if m:
-            numbered.setdefault(m.group(1), []).append(int(m.group(2)))
+        parsed = _parse_name(b)
+        if parsed is not None:
+            numbered.setdefault(parsed[0], []).append(parsed[1])
         else:
             others.append(b)
     if len(numbered) == 1 and not others:
@@ -133,6 +137,14 @@ def describe(bodies: list[str], motion: str, kind: str) -> str:
     if len(parts) <= 3:
         return f"{kind} {motion} ({', '.join(parts)})"
     return f"{kind} {motion} ({len(bodies)} bodies)"
+
+
+@lru_cache(maxsize=4096)
+def _parse_name(name: str) -> tuple[str, int] | None:
+    """``"car 4"`` → ``("car", 4)``; None for a name without a number (a pure function of
+    the name: remembered, a label asks for the same few names again and again)."""
+    m = _NUMBERED.match(name)
+    return (m.group(1), int(m.group(2))) if m else None
 
 
 def _numbers(noun: str, nums: list[int]) -> str:
@@ -163,6 +175,38 @@ def _participants(shares: dict[str, float]) -> list[str]:
             break
     floor = 0.9 * shares[out[-1]]
     return out + [b for b in order[len(out):] if shares[b] >= floor and shares[b] > 0.0]
+
+
+class _Participants:
+    """:func:`_participants` of one group's bodies in every mode, sorted and counted at once:
+    ``F`` (bodies, modes) their shares in the group's row order, ``names`` the bodies; the
+    same sums in the same order as the one-mode version (a stable sort by share, sequential
+    sums). ``self[i]``: the bodies of mode i."""
+
+    def __init__(self, names: list[str], F: np.ndarray):
+        self.names = names
+        self.order, self.keep = _participant_order(F)
+
+    def __getitem__(self, i: int) -> list[str]:
+        names = self.names
+        return [names[b] for b, kept in zip(self.order[i], self.keep[i]) if kept]
+
+
+def _participant_order(F: np.ndarray) -> tuple[list, list]:
+    """Per mode: the bodies' order by share and whether each (in that order) is named."""
+    k, n_modes = F.shape
+    order = np.argsort(-F, axis=0, kind="stable")
+    S = np.take_along_axis(F, order, axis=0)
+    total = F[0].copy()
+    for r in range(1, k):
+        total += F[r]
+    total[total == 0.0] = 1.0
+    reached = np.cumsum(S, axis=0) >= PARTICIPATION_FRACTION * total - 1e-12
+    n_out = np.where(reached.any(axis=0), np.argmax(reached, axis=0) + 1, k)
+    floor = 0.9 * S[n_out - 1, np.arange(n_modes)]
+    extra = (np.arange(k)[:, None] >= n_out) & (S >= floor) & (S > 0.0)
+    keep = (np.arange(k)[:, None] < n_out) | extra
+    return order.T.tolist(), keep.T.tolist()
 
 
 def _solid_wheelsets(model) -> set[str]:
@@ -220,51 +264,68 @@ def topology_labels(model, eigenvalues: np.ndarray, shapes: np.ndarray,
         if b in where and m in ("lateral", "yaw"):
             S[where[b], r] = 1.0
     solid_all = S @ fractions
-    moving = fractions.any(axis=0)
+    moving = fractions.any(axis=0).tolist()
     red = model.reduction
+    # every mode's first and second group, oscillation and damping at once; the loop below
+    # reads plain Python numbers (numpy scalars cost more than the arithmetic on them)
+    n_modes = len(eigenvalues)
+    if len(gkeys):
+        first_all = np.argmax(totals_all, axis=0)
+        rest = totals_all.copy()
+        rest[first_all, np.arange(n_modes)] = -1.0
+        second_all = np.argmax(rest, axis=0).tolist() if len(gkeys) > 1 else [None] * n_modes
+        second_share = (rest.max(axis=0).tolist() if len(gkeys) > 1 else [0.0] * n_modes)
+        first_all = first_all.tolist()
+    mag = np.abs(eigenvalues)
+    oscillatory_all = (np.abs(eigenvalues.imag) / (2 * np.pi) > oscillatory_hz).tolist()
+    zeta_all = np.where(mag > 0, -eigenvalues.real / np.where(mag > 0, mag, 1.0), 1.0).tolist()
+    gear_list = np.asarray(gear_all).tolist()
+    names = {g: [keys[r][0] for r in rows] for g, rows in groups.items()}
+    # each group's bodies that carry its motion, every mode at once
+    parts = {g: _Participants(names[g], fractions[rows])
+             for g, rows in groups.items()}
+    # a conjugate pair has the same energy shares to the bit: its words are made once
+    words: dict[bytes, str] = {}
     labels = []
     for i, s in enumerate(eigenvalues):
-        col = fractions[:, i]
-        totals = totals_all[:, i]
-        first = int(np.argmax(totals))
-        rest = totals.copy()
-        rest[first] = -1.0
-        second = int(np.argmax(rest)) if len(totals) > 1 else None
-        oscillatory = abs(s.imag) / (2 * np.pi) > oscillatory_hz
-        zeta = -s.real / abs(s) if abs(s) > 0 else 1.0
+        oscillatory = oscillatory_all[i]
         who = None
-        if (solid and oscillatory and zeta < HUNTING_MAX_DAMPING
-                and gear_all[i] >= HUNTING_ENERGY):
-            who = _hunting(red, dict(zip(solid, solid_all[:, i])), shapes[:, i], s, speed)
+        if (solid and oscillatory and zeta_all[i] < HUNTING_MAX_DAMPING
+                and gear_list[i] >= HUNTING_ENERGY):
+            who = _hunting(red, dict(zip(solid, solid_all[:, i].tolist())), shapes[:, i], s,
+                           speed)
         if who is not None:
             label = describe(who, "hunting", kind_of[who[0]])
         elif not moving[i]:                 # no body moves (a mode of internal states only)
             label = "no body motion"
         else:
-            label = _words(keys, col, groups, gkeys[first])
-            if second is not None and totals[second] >= second_fraction:
-                label = _join(label, _words(keys, col, groups, gkeys[second]),
-                              keys, col, groups, gkeys[first], gkeys[second])
+            seen = fractions[:, i].tobytes()
+            label = words.get(seen)
+            if label is None:
+                first, second = gkeys[first_all[i]], second_all[i]
+                label = _words(parts[first][i], first)
+                if second is not None and second_share[i] >= second_fraction:
+                    g2 = gkeys[second]
+                    label = _join(label, _words(parts[g2][i], g2), parts[first][i],
+                                  parts[g2][i], first, g2)
+                words[seen] = label
         if not oscillatory:
             label += " (aperiodic)"
         labels.append(label)
     return labels
 
 
-def _group_bodies(keys, col, rows) -> list[str]:
-    return _participants({keys[r][0]: col[r] for r in rows})
+def _words(bodies: list[str], g) -> str:
+    """Words for group ``g`` = (kind, motion) carried by ``bodies``."""
+    return describe(bodies, g[1], g[0])
 
 
-def _words(keys, col, groups, g) -> str:
-    return describe(_group_bodies(keys, col, groups[g]), g[1], g[0])
-
-
-def _join(first: str, second: str, keys, col, groups, g1, g2) -> str:
+def _join(first: str, second: str, bodies1: list[str], bodies2: list[str], g1, g2) -> str:
     """Two motions of one body kind: ``car 4 lateral+roll``, ``car yaw+lateral (cars
     9–13)`` (the bodies of both); of two kinds: ``car 4 lateral+bogie 1 yaw``."""
     if g1[0] == g2[0]:
-        bodies = _group_bodies(keys, col, groups[g1])
-        bodies += [b for b in _group_bodies(keys, col, groups[g2]) if b not in bodies]
+        bodies = list(bodies1)
+        bodies += [b for b in bodies2 if b not in bodies]
         return describe(bodies, f"{g1[1]}+{g2[1]}", g1[0])
     return f"{first}+{second}"
 
@@ -283,8 +344,8 @@ def _hunting(red, per_body: dict[str, float], shape, s, speed) -> list[str] | No
     if not per_body or max(per_body.values()) <= 0.0:
         return None
     bodies = _participants(per_body)
-    y = red.T[red.index[(bodies[0], "y")]] @ shape
-    psi = red.T[red.index[(bodies[0], "yaw")]] @ shape
+    y = red.row(bodies[0], "y") @ shape
+    psi = red.row(bodies[0], "yaw") @ shape
     if abs(y) == 0.0 or abs(psi) == 0.0:
         return None
     if speed is not None:
