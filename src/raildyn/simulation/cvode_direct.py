@@ -407,7 +407,7 @@ class DirectCVODE:
         rhs, jac = own() if own is not None else _callbacks()
         self._keep = []
         n = system.n_states
-        hb = system.half_band
+        hb = getattr(system, "cvode_half_band", system.half_band)    # (the band it solves)
         self.y = np.array(x0, dtype=float, copy=True)
         if self.y.shape != (n,):
             raise ValueError(f"x0 has shape {self.y.shape}; the system has {n} states")

@@ -73,8 +73,8 @@ def callbacks(struct_type):
     i64p = cd._i64_ptr
     f64p = cd._f64_ptr
     nvector = cd._nvector
-    H_N, H_Z, H_JD, H_LD, H_SMU, H_JM = (cd._H_NSTATES, cd._H_ZERO, cd._H_JDATA, cd._H_LDIM,
-                                         cd._H_SMU, cd._H_JMAT)
+    H_N, H_Z, H_JD, H_LD, H_SMU, H_JM, H_HB = (cd._H_NSTATES, cd._H_ZERO, cd._H_JDATA,
+                                               cd._H_LDIM, cd._H_SMU, cd._H_JMAT, cd._H_HB)
 
     @numba.cfunc(types.int32(types.float64, types.int64, types.int64, types.int64))
     def rhs(t, y, ydot, user_data):
@@ -101,7 +101,7 @@ def callbacks(struct_type):
         J = numba.carray(f64p(d[H_JD]), (n, d[H_LD]))
         x = nvector(d, y, n)
         try:
-            tk.jacobian(t, x, D, J, d[H_SMU])
+            tk.jacobian(t, x, D, J, d[H_SMU], d[H_HB])
         except Exception:
             return -1
         return 0
@@ -115,6 +115,6 @@ def descriptor(system, keep) -> np.ndarray:
     keep.append(system._kd)
     d = np.zeros(_DESC_LEN, dtype=np.int64)
     d[cd._H_NSTATES] = system.n_states
-    d[cd._H_HB] = system.half_band
+    d[cd._H_HB] = system.cvode_half_band
     d[_H_STRUCT] = struct_address(system._kd)
     return d

@@ -1101,8 +1101,9 @@ def _jset(J, r, c, value, band_offset):
 
 
 @numba.njit(cache=True)
-def jacobian(t, x, D, J, band_offset):
-    """∂ẋ/∂x at (t, x), the entries within ``D.half_band`` of the diagonal, into ``J`` (full
+def jacobian(t, x, D, J, band_offset, half_band=-1):
+    """∂ẋ/∂x at (t, x), the entries within ``D.half_band`` of the diagonal (within
+    ``half_band`` if smaller and ≥ 0: the direct CVODE backend's band), into ``J`` (full
     matrix for ``band_offset`` < 0, else SUNDIALS' band storage with stored upper bandwidth
     ``band_offset``; the rest is left untouched).
 
@@ -1119,7 +1120,7 @@ def jacobian(t, x, D, J, band_offset):
     n = x.shape[0]
     nq = D.nq
     ns = D.ns
-    hb = D.half_band
+    hb = D.half_band if half_band < 0 or half_band > D.half_band else half_band
     pat_ptr = D.pat_ptr
     pat_idx = D.pat_idx
     col_ptr = D.col_ptr

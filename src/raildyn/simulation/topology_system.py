@@ -37,8 +37,10 @@ __all__ = ["StopEvent", "TopologySystem"]
 _DOF = {d: i for i, d in enumerate(BODY_DOFS)}
 
 JACOBIAN_BAND = 18
-"""Default upper bound of the half bandwidth (in states) of the Jacobian handed to CVODE.
-The Jacobian serves CVODE's Newton iteration only (the error control does not use it), whose
+"""Default upper bound of the half bandwidth (in states) of the Jacobian handed to CVODE's
+direct backend (``TopologySystem.cvode_half_band``; :meth:`TopologySystem.jac`, which the
+linearised analyses read, keeps the reach of the forces). There the Jacobian serves CVODE's
+Newton iteration only (the error control does not use it), whose
 convergence it barely changes beyond the couplings of neighbouring bodies: per 6 s of the
 13-car set between power cars on the R 1500 m curve, half bands of 44 (the reach of the
 forces), 18 and 4 take 4 776, 4 740 and 4 851 Newton iterations, on a 5 s straight run of the
@@ -385,9 +387,10 @@ class TopologySystem:
         Half bandwidth (in states) of the Jacobian kept for CVODE's band solver; default the
         reach of the forces in the state ordered along the train (the coupling through M⁻¹
         beyond it decays; twice that band costs 20 % more on the 13-car set between power
-        cars for the same steps), at most :data:`JACOBIAN_BAND` (the Newton iteration
-        converges as fast without the farther couplings) and n_states − 1 (the whole
-        matrix).
+        cars for the same steps), at most n_states − 1 (the whole matrix); by default the
+        direct CVODE backend's Newton matrix keeps at most :data:`JACOBIAN_BAND` of it
+        (``cvode_half_band``: the Newton iteration converges as fast without the farther
+        couplings).
     acceleration : float
         dV/dt [m/s²] of a speed ramp V(t) = max(V0 + a t, V_min) (0: constant speed; the rig's
         deceleration runs). The speed enters the creepages, the wheels' spin, the frame loads
@@ -544,6 +547,8 @@ class TopologySystem:
         self.n_states = 2 * nq + ns
         self.arrays = dict(pos_q=pos_q, pos_v=pos_v, pos_s=pos_s)
         self.half_band = hb
+        # the band of CVODE's Newton matrix on the direct backend (JACOBIAN_BAND)
+        self.cvode_half_band = (min(hb, JACOBIAN_BAND) if jacobian_band is None else hb)
         n_ct = len(ct_names)
         self.train = _Gears(n_ct)
         stations = [bodies[n].x for n in ct_names]
@@ -836,7 +841,7 @@ class TopologySystem:
         row_state = np.concatenate([pos_v, pos_s[:ns]])
         reach = max([abs(int(row_state[r]) - c) for c in range(n) for r in pattern[c]] + [1])
         if jacobian_band is None:
-            hb = min(n - 1, reach, JACOBIAN_BAND)
+            hb = min(n - 1, reach)
         else:
             if not (isinstance(jacobian_band, (int, np.integer)) and jacobian_band >= 1):
                 raise InputError("jacobian_band", f"got {jacobian_band!r}; expected an "
