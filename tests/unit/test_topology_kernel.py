@@ -253,10 +253,6 @@ def test_named_data_fields_are_the_layout():
 
 def _kind_fixture(kind, params):
     """One element of ``kind`` between two free bodies 1 m apart (markers off-centre)."""
-    a = Body("a", "carbody", 1e3, (1.0, 1.0, 1.0), markers=(Marker("m", 0.5, 0.3, -0.2),), x=1.0)
-    b = Body("b", "bogie", 1e3, (1.0, 1.0, 1.0), markers=(Marker("m", -0.5, 0.3, 0.1),), x=0.0)
-    coords = tuple(Coordinate(f"{bb.name}{d}", (((bb.name, d), 1.0),))
-                   for bb in (a, b) for d in ("y", "z", "roll", "pitch", "yaw"))
     if kind in ("track_restraint", "frame_restraint"):
         other = "track" if kind == "track_restraint" else "frame"
         conn = Connection("e", kind, "a", "m", other, params=check_params(kind, params, "e"),
@@ -264,10 +260,20 @@ def _kind_fixture(kind, params):
     else:
         conn = Connection("e", kind, "a", "m", "b", "m", params=check_params(kind, params, "e"),
                           station=0)
-    topo = Topology((a, b), (conn,), (), coords, 1)
-    red = eliminate(topo, 0.75)
+    red = eliminate(_kind_topology(conn), 0.75)
     return conn, KINDS[kind].build(conn, BuildContext(red))
 
+
+def _kind_topology(conn):
+    """The two free bodies of :func:`_kind_fixture` joined by ``conn``."""
+    a = Body("a", "carbody", 1e3, (1.0, 1.0, 1.0), markers=(Marker("m", 0.5, 0.3, -0.2),), x=1.0)
+    b = Body("b", "bogie", 1e3, (1.0, 1.0, 1.0), markers=(Marker("m", -0.5, 0.3, 0.1),), x=0.0)
+    coords = tuple(Coordinate(f"{bb.name}{d}", (((bb.name, d), 1.0),))
+                   for bb in (a, b) for d in ("y", "z", "roll", "pitch", "yaw"))
+    return Topology((a, b), (conn,), (), coords, 1)
+
+
+_CURVE = dict(velocities=[0.0, 0.05, 0.3], forces=[0.0, 1e4, 2.5e4])   # slope 2e5 at 0
 
 KIND_CASES = [
     ("spring_damper", dict(kx=1e6, ky=2e5, kz=3e5, cx=1e3, cy=2e3, cz=3e4)),
@@ -277,16 +283,21 @@ KIND_CASES = [
     ("anti_roll_bar", dict(k_roll=1.5e6)),
     ("air_spring_pair", dict(lateral_stiffness=1.2e5, lateral_damping=1e4,
                              vertical_stiffness=3e5, vertical_damping=1.5e4, semi_spacing=1.0)),
+    ("nishimura_air_springs", dict(k1=1e5, k2=4e5, k3=2e5, c=3e4, semi_spacing=1.0)),
     ("series_damper", dict(axis="y", series_stiffness=5e6, damping=2e5, blow_off_force=8e3,
                            blow_off_damping=1e4)),
+    ("series_damper", dict(axis="x", series_stiffness=5e6, damping=2e5, **_CURVE)),
     ("rotational_series_damper", dict(rotation="yaw", series_stiffness=5e6, damping=2e5,
                                       lever_arm=1.2)),
+    ("rotational_series_damper", dict(rotation="yaw", series_stiffness=5e6, damping=2e5,
+                                      lever_arm=1.2, **_CURVE)),
     ("bump_stop", dict(clearance=0.0, stiffness=5e6)),
     ("track_restraint", dict(lateral_stiffness=2e6, lateral_damping=2e5, yaw_stiffness=5e7,
                              yaw_damping=1e6)),
     ("frame_restraint", dict(lateral_stiffness=1e6, lateral_damping=1e4, yaw_stiffness=2e6,
                              yaw_damping=1e4)),
 ]
+KIND_IDS = [c[0] + (" curve" if "forces" in c[1] else "") for c in KIND_CASES]
 
 
 def test_every_kind_has_a_compiled_law_and_a_check():
@@ -298,45 +309,101 @@ def test_every_kind_has_a_compiled_law_and_a_check():
     assert checked == {n for n, k in KINDS.items() if k.law != "wheel_rail_contact"}
 
 
-@pytest.mark.parametrize("kind, params", KIND_CASES, ids=[c[0] for c in KIND_CASES])
+def _law_jacobians(law, par, m, ns, h=1e-7):
+    """Central differences at rest of a compiled law: ∂f/∂d, ∂f/∂ḋ, ∂f/∂s, ∂ṡ/∂d, ∂ṡ/∂ḋ,
+    ∂ṡ/∂s (f: local forces, s: internal states)."""
+    def call(d, dd, s):
+        f, sdot = np.zeros(m), np.zeros(max(ns, 1))
+        element_law(LAW_IDS[law], d, dd, m, par, 0, np.concatenate([s, [0.0]]), 0, f, sdot)
+        return f, sdot[:ns]
+    zm, zs = np.zeros(m), np.zeros(ns)
+    out = []
+    for which, n in ((0, m), (1, m), (2, ns)):
+        Jf, Js = np.zeros((m, n)), np.zeros((ns, n))
+        for i in range(n):
+            args_p, args_m = [zm.copy(), zm.copy(), zs.copy()], [zm.copy(), zm.copy(), zs.copy()]
+            args_p[which][i], args_m[which][i] = h, -h
+            (fp, sp), (fm, sm) = call(*args_p), call(*args_m)
+            Jf[:, i], Js[:, i] = (fp - fm) / (2 * h), (sp - sm) / (2 * h)
+        out.append((Jf, Js))
+    (fd, sd), (fv, sv), (fs, ss) = out
+    return fd, fv, fs, sd, sv, ss
+
+
+@pytest.mark.parametrize("kind, params", KIND_CASES, ids=KIND_IDS)
 def test_compiled_law_at_rest_is_the_linear_element(kind, params):
-    """∂f/∂d and ∂f/∂ḋ of each kind's compiled law at rest (central differences) equal the
-    stiffness and damping its build gives the linear model; a series law's f = k_s (d − σ) and
-    σ̇ = f / c at rest are the linear Maxwell element's (series_stiffness, series_damping)."""
+    """Each kind's compiled law linearised at rest (central differences) is its linear
+    element: ∂f/∂d and ∂f/∂ḋ are the stiffness and damping its build gives the linear model
+    (plus the series stiffness, for a Maxwell element's instantaneous response), and the
+    dynamic stiffness f/d at 0.3, 3 and 30 rad/s, internal states included, is the linear
+    element's, K + iωC + k_s iω c/(k_s + iω c) per series coordinate — whatever internal
+    states the law keeps (the Nishimura springs' branch deflections, the dampers' strokes).
+    A series law's f = k_s (d − σ) and σ̇ = f / c at rest are the linear Maxwell element's
+    itself (series_stiffness, series_damping), with or without a force–velocity curve."""
     conn, elements = _kind_fixture(kind, params)
     assert elements, "the kind gives a linear element here"
     law = KINDS[kind].law
+    assert LAW_STATES[law] == (2 if kind == "nishimura_air_springs"
+                               else 1 if "series" in kind else 0)
     for e in elements:
         m = len(e.local)
-        par = law_parameters(e, conn.params, law)
-        h = 1e-7
+        ns = LAW_STATES[law]
+        par = law_parameters(e, conn.params, kind)
+        fd, fv, fs, sd, sv, ss = _law_jacobians(law, par, m, ns)
+        Ke = e.stiffness if e.stiffness is not None else np.zeros((m, m))
+        Ce = e.damping if e.damping is not None else np.zeros((m, m))
+        ks = e.series_stiffness if e.series_stiffness is not None else np.zeros(m)
+        cs = e.series_damping if e.series_damping is not None else np.ones(m)
+        assert (e.series_stiffness is not None) == (ns > 0)
+        scale = max(1.0, np.abs(Ke).max(), ks.max())
+        np.testing.assert_allclose(fd, Ke + np.diag(ks), rtol=1e-7, atol=1e-9 * scale)
+        np.testing.assert_allclose(fv, Ce, rtol=1e-7, atol=1e-9 * max(1.0, np.abs(Ce).max()))
+        for w in (0.3, 3.0, 30.0):
+            H = fd + 1j * w * fv
+            if ns:
+                H = H + fs @ np.linalg.solve(1j * w * np.eye(ns) - ss, sd + 1j * w * sv)
+            H_lin = Ke + 1j * w * Ce + np.diag(ks * (1j * w * cs) / (ks + 1j * w * cs))
+            np.testing.assert_allclose(H, H_lin, rtol=1e-6, atol=1e-8 * scale)
+        if law == "series_damper":
+            assert fs[0, 0] == pytest.approx(-ks[0], rel=1e-7)
+            assert sd[0, 0] == pytest.approx(ks[0] / cs[0], rel=1e-7)
+            assert ss[0, 0] == pytest.approx(-ks[0] / cs[0], rel=1e-7)
+            assert np.all(fv == 0.0) and np.all(sv == 0.0)
 
-        def f_of(d, dd, s=0.0, m=m, par=par):
-            f = np.zeros(m)
-            sdot = np.zeros(1)
-            element_law(LAW_IDS[law], np.array(d, float), np.array(dd, float), m, par, 0,
-                        np.array([s]), 0, f, sdot)
-            return f, sdot[0]
-        K = np.zeros((m, m))
-        C = np.zeros((m, m))
-        for i in range(m):
-            dp = np.zeros(m)
-            dp[i] = h
-            K[:, i] = (f_of(dp, np.zeros(m))[0] - f_of(-dp, np.zeros(m))[0]) / (2 * h)
-            C[:, i] = (f_of(np.zeros(m), dp)[0] - f_of(np.zeros(m), -dp)[0]) / (2 * h)
-        if LAW_STATES[law]:
-            ks, c = e.series_stiffness[0], e.series_damping[0]
-            assert K[0, 0] == pytest.approx(ks, rel=1e-7)
-            ds = (f_of([0.0], [0.0], h)[0][0] - f_of([0.0], [0.0], -h)[0][0]) / (2 * h)
-            assert ds == pytest.approx(-ks, rel=1e-7)
-            rate = (f_of([h], [0.0])[1] - f_of([-h], [0.0])[1]) / (2 * h)
-            assert rate == pytest.approx(ks / c, rel=1e-7)
-            assert np.all(C == 0.0)
-        else:
-            Ke = e.stiffness if e.stiffness is not None else np.zeros((m, m))
-            Ce = e.damping if e.damping is not None else np.zeros((m, m))
-            np.testing.assert_allclose(K, Ke, rtol=1e-7, atol=1e-9 * max(1.0, np.abs(Ke).max()))
-            np.testing.assert_allclose(C, Ce, rtol=1e-7, atol=1e-9 * max(1.0, np.abs(Ce).max()))
+
+def test_a_kind_is_one_module():
+    """Every kind and every compiled law is registered by a module of raildyn.model.kinds
+    (the package imports all its modules: nothing else lists them), the kernel numbers every
+    registered law (a number fixed by its name), and the dispatcher built from the registry
+    dispatches each: a law added to the registry, here a toy law f = 7 d registered like a
+    module's, is reached by its number without any other edit; a number no law has gives NaN."""
+    import raildyn.model.kind_laws as kl
+    from raildyn.model import kinds as kinds_pkg
+    from raildyn.model.kinds import LAWS, Law
+    modules = {f"raildyn.model.kinds.{name}" for name in kinds_pkg.MODULES}
+    for name, kind in KINDS.items():
+        assert kind.build.__module__ in modules, name
+    for name, L in LAWS.items():
+        assert L.function.py_func.__module__ in modules, name
+    assert set(LAW_IDS) == set(LAWS) and len(set(LAW_IDS.values())) == len(LAWS)
+    src = kl.dispatcher_source(list(LAW_IDS.values()))
+    assert all(f"law == {n}:" in src for n in LAW_IDS.values())
+
+    @numba.njit
+    def toy(d, dd, m, par, p0, s, s0, f, sdot):
+        f[0] = par[p0] * d[0]
+    toy_law = Law("toy law", toy, 0, "k [N/m]", "f = k d")
+    dispatch = kl._dispatcher(list(LAWS.values()) + [toy_law], cache=False)
+    f, s = np.zeros(1), np.zeros(1)
+    dispatch(kl._law_id("toy law"), np.array([2.0]), np.zeros(1), 1, np.array([7.0]), 0, s, 0,
+             f, s)
+    assert f[0] == 14.0
+    dispatch(LAW_IDS["bump_stop"], np.array([0.04]), np.zeros(1), 1, np.array([5e6, 0.03]), 0,
+             s, 0, f, s)
+    assert f[0] == pytest.approx(5e6 * 0.01)
+    element_law(kl._law_id("toy law"), np.array([2.0]), np.zeros(1), 1, np.array([7.0]), 0, s,
+                0, f, s)
+    assert np.isnan(f[0])           # the registered dispatcher does not know the toy law
 
 
 def test_nonlinear_laws_beyond_rest():
@@ -347,14 +414,40 @@ def test_nonlinear_laws_beyond_rest():
     for d, expect in ((0.02, 0.0), (0.04, 5e6 * 0.01), (-0.05, -5e6 * 0.02)):
         element_law(LAW_IDS["bump_stop"], np.array([d]), np.zeros(1), 1, par, 0, s, 0, f, s)
         assert f[0] == pytest.approx(expect)
-    par = np.array([5e6, 2e5, 8e3, 1e4])
+    par = np.array([5e6, 2e5, 8e3, 1e4, 1.0, 1.0, 0.0])
     sdot = np.zeros(1)
     element_law(LAW_IDS["series_damper"], np.array([0.004]), np.zeros(1), 1, par, 0,
                 np.zeros(1), 0, f, sdot)
     assert f[0] == pytest.approx(2e4)
     assert sdot[0] == pytest.approx(8e3 / 2e5 + 12e3 / 1e4)
-    # with a clearance the linear model has no element (no force about the centre)
-    assert _kind_fixture("bump_stop", dict(clearance=0.01, stiffness=1e6))[1] == []
+    # a force–velocity table (0, 0), (0.05 m/s, 10 kN), (0.3 m/s, 25 kN), read inversely: a
+    # damper force of 15 kN strokes at 0.05 + 5/15 · 0.25 m/s, −30 kN (beyond the table, its
+    # last slope) at −(0.3 + 5/15 · 0.25); on a rotation (the pair at ±1.2 m, law parameters
+    # of the kind) the moment is 2 d F and the stroke rate is d times the state's
+    for kind, extra, a in (("series_damper", dict(axis="x"), 1.0),
+                           ("rotational_series_damper", dict(rotation="yaw", lever_arm=1.2),
+                            2.4)):
+        conn, (e,) = _kind_fixture(kind, dict(series_stiffness=5e6, damping=2e5, **extra,
+                                              **_CURVE))
+        par = law_parameters(e, conn.params, kind)
+        K = e.series_stiffness[0]
+        b = 1.0 if a == 1.0 else 1.2
+        for force, rate in ((1.5e4, 0.05 + 0.25 / 3), (-3e4, -(0.3 + 0.25 / 3))):
+            element_law(LAW_IDS["series_damper"], np.array([a * force / K]), np.zeros(1), 1,
+                        par, 0, np.zeros(1), 0, f, sdot)
+            assert f[0] == pytest.approx(a * force, rel=1e-12)
+            assert sdot[0] == pytest.approx(rate / b, rel=1e-12)
+    # with a clearance the linear model has no element (no force about the centre), but the
+    # kernel has the stop, on the rows of the stop without clearance (its law: free inside)
+    conn, none = _kind_fixture("bump_stop", dict(clearance=0.01, stiffness=1e6))
+    assert none == []
+    _, (stiff,) = _kind_fixture("bump_stop", dict(clearance=0.0, stiffness=1e6))
+    red = eliminate(_kind_topology(conn), 0.75)
+    (e,) = KINDS["bump_stop"].kernel_elements(conn, BuildContext(red))
+    np.testing.assert_array_equal(e.J, stiff.J)
+    assert np.all(e.stiffness == 0.0)
+    system = TopologySystem(bogie_car(), straight_track(), V, contact="joly")
+    assert sum(c.kind == "bump_stop" for c, _ in system._elements) == 2
 
 
 def _linearisation_error(model, **kw):
@@ -511,8 +604,15 @@ def test_refusals_name_the_option():
     ic["longitudinal_dampers"] = dict(series_stiffness=5e6, lateral_offset=1.2,
                                       velocities=[0.0, 0.1, 0.3], forces=[0.0, 2e4, 2.5e4])
     curved = parse(raw)
-    with pytest.raises(InputError, match="longitudinal_dampers"):
-        TopologySystem(assemble_talgo(curved), straight_track(), V)
+    # a damper curve is on the kernel now (tests/validation/test_topology_kernel_vs_talgo.py);
+    # one whose forces do not increase strictly is refused by name, as by the Talgo kernel
+    ic["longitudinal_dampers"]["forces"] = [0.0, 2e4, 2e4]
+    with pytest.raises(InputError, match="longitudinal_dampers.forces"):
+        assemble_talgo(parse(raw))
+    # Nishimura asked of a model built with linear air springs
+    nish = dataclasses.replace(curved.nonlinear, air_spring_model="nishimura")
+    with pytest.raises(InputError, match="air_spring_model"):
+        TopologySystem(model, straight_track(), V, nonlinear=nish)
     # a description without the Talgo train's fields: the data are asked for by name
     car = bogie_car()
     bare = dataclasses.replace(car, description=SimpleNamespace(nonlinear=NonlinearData()))

@@ -167,3 +167,123 @@ def test_guidance_yaw_on_a_transition_is_the_chord_geometry():
     zero = np.zeros(ref.ndof)                        # the Talgo kernel's chords: y_j = 0
     psi_ref = ref.diagnostics(0.0, ref.pack(zero, zero))[2][:, 2]
     np.testing.assert_allclose(np.abs(psi_ref), kappa1 * a * a / 4.0, rtol=1e-3)
+
+
+def internal_train(nishimura=True, curve=True):
+    """The restrained 5-car set with Nishimura air springs ([nonlinear] air_spring_model; the
+    data of tests/unit/test_nonlinear_model.py) and/or rigid-front inter-car dampers with a
+    force–velocity curve that is not a straight line (three points, slope 2e5 N·s/m at 0)."""
+    raw = tomllib.loads((EXAMPLES / "talgo_like_5.toml").read_text())
+    end = dict(condition="restrained", lateral_stiffness=2e6, lateral_damping=2e5,
+               yaw_stiffness=5e7, yaw_damping=1e6)
+    raw["rear_end"], raw["front_end"] = dict(end), dict(end)
+    if nishimura:
+        for s in raw["suspensions"].values():
+            s["nishimura"] = {"k1": 1e5, "k2": 4e5, "k3": 2e5, "c": 3e4}
+        raw.setdefault("nonlinear", {})["air_spring_model"] = "nishimura"
+    if curve:
+        for ic in raw["intercar_types"].values():
+            ic["yaw_stiffness"] = ic["yaw_damping"] = 0.0
+            ic["longitudinal_dampers"] = {"series_stiffness": 5e6, "lateral_offset": 1.2,
+                                          "velocities": [0.0, 0.1, 1.0],
+                                          "forces": [0.0, 2e4, 5e4]}
+    return parse(raw)
+
+
+def state_map(top, ref, tr):
+    """Index into the Talgo kernel's internal states and factor of each of the topology
+    kernel's (Nishimura: the + and − spring's x_r of each rodal, the same; a longitudinal
+    damper pair: the relative yaw its strokes take, stroke σ / d)."""
+    from raildyn.model.kind_laws import LAW_STATES
+    from raildyn.model.kinds import KINDS
+    n = tr.n_rodales
+    base_ld = 2 * n if tr.nonlinear.air_spring_model == "nishimura" else 0
+    index, factor = [], []
+    for conn, _ in top._elements:
+        states = LAW_STATES[KINDS[conn.kind].law]
+        if states:
+            j = int(conn.name.split()[2 if conn.kind == "nishimura_air_springs" else -1]) - 1
+        if conn.kind == "nishimura_air_springs":
+            index += [2 * j, 2 * j + 1]
+            factor += [1.0, 1.0]
+        elif conn.kind == "rotational_series_damper":
+            index.append(base_ld + j - 1)
+            factor.append(1.0 / conn.params["lever_arm"])
+        else:
+            assert states == 0, conn.kind
+    assert len(index) == top.n_internal == ref.n_internal
+    return np.array(index), np.array(factor)
+
+
+@pytest.mark.parametrize("nishimura, curve", [(True, False), (False, True), (True, True)],
+                         ids=["nishimura", "damper curve", "both"])
+def test_same_right_hand_side_with_nishimura_and_damper_curves(nishimura, curve):
+    """Nishimura air springs and inter-car damper curves on both kernels (the topology
+    kernel's laws nishimura_air_springs and series_damper with a table, raildyn.model.kinds):
+    at random states (mm, cm/s; internal deflections 1 mm, strokes up to 1 cm so that the
+    dampers' forces run beyond the curve's first point) the accelerations and the
+    internal-state rates agree to 1e-12 relative (rounding: the two kernels sum the same
+    terms in another order)."""
+    tr = internal_train(nishimura, curve)
+    ref = NonlinearSystem(tr, straight(), 40.0)
+    top = TopologySystem(assemble_talgo(tr), straight(), 40.0)
+    idx, fac = state_map(top, ref, tr)
+    rng = np.random.default_rng(11)
+    n = tr.n_rodales
+    beyond = 0
+    for _ in range(4):
+        q = rng.normal(scale=1e-3, size=ref.ndof)
+        v = rng.normal(scale=1e-2, size=ref.ndof)
+        q[ref.coords.z(0):ref.coords.z(0) + n] -= 0.01
+        s_ref = rng.normal(scale=1e-3, size=ref.n_internal)
+        if curve:
+            s_ref[2 * n if nishimura else 0:] *= 10.0
+        s_top = s_ref[idx] * fac
+        fr = ref.unpack(ref.fun(0.0, ref.pack(q, v, s_ref)))
+        ft = top.unpack(top.fun(0.0, top.pack(q, v, s_top)))
+        np.testing.assert_array_equal(fr[0], ft[0])
+        assert np.max(np.abs(fr[1] - ft[1])) < 1e-12 * np.max(np.abs(fr[1]))
+        sdot = fr[2][idx] * fac
+        assert np.max(np.abs(sdot - ft[2])) < 1e-12 * np.max(np.abs(sdot))
+        if curve:       # the dampers' forces reach beyond the curve's first segment
+            d = tr.intercar.longitudinal_dampers
+            beyond += np.sum(np.abs(fr[2][2 * n if nishimura else 0:]) > d.velocities[1])
+    assert not curve or beyond > 0
+
+
+def test_same_run_with_nishimura_and_damper_curves():
+    """A 1.5 s run at 40 m/s on straight track from each kernel's static equilibrium (the two
+    agree to 1e-9 m) with the middle rodal pushed 3 mm aside, Nishimura air springs and
+    inter-car damper curves on: the rodales' lateral displacements and yaw angles agree within
+    1e-5 m and 1e-5 rad at every output point (measured 2.9e-6 m: the integrators' error at
+    their default rtol 1e-6 — same right-hand side, different state order and Jacobian
+    pattern), the internal states — the Nishimura springs' branch deflections (0.1–0.2 m,
+    moving by 0.1 mm) and the dampers' strokes over d (up to 1e-4 rad) — within 1e-6 m or rad
+    (measured 2.7e-7, the same integrators' error), and the motion is not small (the rodal
+    swings by > 1 mm)."""
+    tr = internal_train()
+    ref = NonlinearSystem(tr, straight(), 40.0)
+    top = TopologySystem(assemble_talgo(tr), straight(), 40.0)
+    idx, fac = state_map(top, ref, tr)
+    x_ref, x_top = static_equilibrium(ref, 0.0), static_equilibrium(top, 0.0)
+    (qr, _, sr), (qt, _, st) = ref.unpack(x_ref), top.unpack(x_top)
+    assert np.max(np.abs(qr - qt)) < 1e-9
+    assert np.max(np.abs(sr[idx] * fac - st)) < 1e-9
+    iu = ref.coords.u(2)
+    qr = qr.copy()
+    qr[iu] += 3e-3
+    x_ref = ref.pack(qr, np.zeros_like(qr), sr)
+    x_top = top.pack(qr, np.zeros_like(qr), sr[idx] * fac)
+    a = integrate(ref, x_ref, 1.5, output_rate=50.0)
+    b = integrate(top, x_top, 1.5, output_rate=50.0)
+    assert a["status"] == b["status"] == "completed"
+    assert np.ptp(a["rodal"][:, 2, 4]) > 1e-3
+    for col in (4, 2):
+        err = np.max(np.abs(a["rodal"][:, :, col] - b["rodal"][:, :, col]))
+        print(f"rodal column {col}: max difference {err:.3g}")
+        assert err < 1e-5
+    s_a = ref.unpack(a["x"])[2][:, idx] * fac
+    s_b = top.unpack(b["x"])[2]
+    err = np.max(np.abs(s_a - s_b))
+    print(f"internal states: max difference {err:.3g}")
+    assert err < 1e-6 and np.min(np.ptp(s_a, axis=0)) > 1e-5

@@ -1,101 +1,140 @@
-"""Compiled force laws of the element kinds (:mod:`raildyn.model.kinds`), one per ``law`` name.
+"""The compiled force laws of the element kinds, dispatched by number for the topology kernel.
 
-Each registered kind names its law (``ElementKind.law``); the topology kernel
-(:mod:`raildyn.simulation.topology_kernel`) calls :func:`element_law` with the law's number
-(:data:`LAW_IDS`), the element's local deflections d and rates ḋ (the rows of its linear
-element, ``docs/architecture.md``), its parameters (:func:`law_parameters`, in the order of
-:data:`LAW_PARAMETERS`) and its internal states. The law writes the local forces f (the force
-on body a is −f along each local coordinate, ``d = r_a − r_b``) and the internal-state rates.
+Each law is registered with its kind in a module of :mod:`raildyn.model.kinds`
+(:func:`raildyn.model.kinds.law`: a numba function, its internal states per element, its
+parameter layout, its equation and source); this module numbers them (:data:`LAW_IDS`, a hash of
+each law's name) and builds :func:`element_law`, the dispatcher the kernel
+(:mod:`raildyn.simulation.topology_kernel`) calls with the law's number, the element's local
+deflections d and rates ḋ (the rows of its linear element, ``docs/architecture.md``), its
+parameters (:func:`law_parameters`) and its internal states. A law writes the local forces f
+(the force on body a is −f along each local coordinate, ``d = r_a − r_b``) and the
+internal-state rates. The dispatcher is generated from :data:`raildyn.model.kinds.LAWS`, so
+no list here is edited when a kind brings a new law.
 
-The linear matrices a kind's ``build`` returns are the Jacobians of these laws at rest
-(``d = ḋ = 0``; tests/unit/test_topology_kernel.py checks it kind by kind):
+The linear matrices a kind's ``build`` returns are the Jacobians of its law at rest
+(``d = ḋ = 0``, internal states at rest; tests/unit/test_topology_kernel.py checks it kind by
+kind). The laws (each module's docstring gives its equation and source):
 
-* ``linear`` (spring_damper, coupler, rotational_spring_damper, anti_roll_bar,
-  track_restraint): f_i = k_i d_i + c_i ḋ_i (diagonal local matrices).
-* ``air_spring_pair``: the two springs of one pair lumped on (lateral, vertical, roll):
-  f = (2 k_y d_y + 2 d_y ḋ_y, 2 k_z d_z + 2 c_z ḋ_z, 2 c² (k_z Δφ + c_z Δφ̇)) (thesis §5.4.2;
-  the Nishimura law is not on this kernel yet).
-* ``series_damper`` / ``rotational_series_damper``: a spring k_s in series with a damper
-  (Maxwell element, thesis §5.4.2), internal state σ the damper's stroke:
-  f = k_s (d − σ), σ̇ = v(f) with v the inverse of the damper's force–velocity curve: slope c
-  up to the blow-off force F_b, slope c_b beyond (:func:`blow_off_velocity`); without
-  blow-off (F_b = 0) σ̇ = f / c. Linear limit: c σ̇ = k_s (d − σ), the linear element's.
-* ``bump_stop``: f = k (|d| − g) sign d for |d| > g, else 0 (clearance g ≥ 0; g = 0 is the
-  linear spring k).
+* ``linear`` (:mod:`raildyn.model.kinds.linear`; spring_damper, coupler,
+  rotational_spring_damper, anti_roll_bar, air_spring_pair, track_restraint,
+  frame_restraint): f_i = k_i d_i + c_i ḋ_i;
+* ``series_damper`` (:mod:`raildyn.model.kinds.series`; series_damper,
+  rotational_series_damper): a spring in series with a damper whose force–velocity curve is
+  a piecewise-linear table or a slope with blow-off, one internal state;
+* ``bump_stop`` (:mod:`raildyn.model.kinds.bump_stop`);
+* ``nishimura_air_springs`` (:mod:`raildyn.model.kinds.air_springs`): two Nishimura air
+  springs on the vertical and roll, two internal states.
+
+Numba caches each compiled function against its own file only. The dispatcher's cache key
+holds a stamp of the laws (their numbers, names and modules' source), so it is recompiled
+when they change; the kernel's own cached compilations (``__pycache__`` of
+:mod:`raildyn.simulation`) are not: after a law module is added they still carry the former
+dispatcher, in which the new law's number gives NaN forces (the integrator stops on them)
+rather than silently no force, while the other laws keep their numbers (a law's number is
+its name's, not its rank). Clearing that cache recompiles the kernel with the new law.
 """
 
 from __future__ import annotations
 
+import hashlib
+import inspect
 import math
+import zlib
 
 import numba
 import numpy as np
+
+from .kinds import KINDS, LAWS
+from .kinds.series import blow_off_velocity
 
 __all__ = [
     "LAW_IDS",
     "LAW_PARAMETERS",
     "LAW_STATES",
     "blow_off_velocity",
+    "dispatcher_source",
     "element_law",
     "law_parameters",
 ]
 
-LAW_IDS = {"linear": 0, "air_spring_pair": 1, "series_damper": 2,
-           "rotational_series_damper": 3, "bump_stop": 4}
-"""Kernel number of each compiled law (``ElementKind.law``); ``wheel_rail_contact`` is the
-kernel's own contact code."""
+def _law_id(name: str) -> int:
+    # a number fixed by the law's name, not by its rank: adding a law module never renumbers
+    # the others (a kernel compiled before the addition still dispatches them right)
+    return zlib.crc32(name.encode()) & 0x3FFFFFFF
 
-LAW_PARAMETERS = {
-    "linear": "k_1, c_1, k_2, c_2, … per local coordinate [N/m or N·m/rad, N·s/m or N·m·s/rad]",
-    "air_spring_pair": "2 k_y, 2 d_y, 2 k_z, 2 d_z, 2 c² k_z, 2 c² d_z (lumped pair)",
-    "series_damper": "k_s [N/m], c [N·s/m], F_b [N], c_b [N·s/m]",
-    "rotational_series_damper": "2 k_s d², 2 c d² (torsional, no blow-off)",
-    "bump_stop": "k [N/m], clearance g [m]",
-}
 
-LAW_STATES = {"linear": 0, "air_spring_pair": 0, "series_damper": 1,
-              "rotational_series_damper": 1, "bump_stop": 0}
+LAW_IDS: dict[str, int] = {name: _law_id(name) for name in LAWS}
+"""Kernel number of each compiled law (``ElementKind.law``), a hash of its name;
+``wheel_rail_contact`` is the kernel's own contact code."""
+
+if len(set(LAW_IDS.values())) != len(LAW_IDS):
+    raise ImportError("two compiled laws' names hash to the same kernel number; rename one")
+
+LAW_PARAMETERS: dict[str, str] = {name: L.parameters for name, L in LAWS.items()}
+"""Parameter layout of each law, with units."""
+
+LAW_STATES: dict[str, int] = {name: L.states for name, L in LAWS.items()}
 """Internal states per element of each law."""
 
+for _k in KINDS.values():
+    if _k.law != "wheel_rail_contact" and _k.law not in LAWS:
+        raise ImportError(f"element kind {_k.name!r} names the compiled law {_k.law!r}, "
+                          f"which no module of raildyn.model.kinds registers")
 
-def law_parameters(element, params: dict, law: str) -> np.ndarray:
-    """The flat parameter vector of one element (of :mod:`raildyn.model.elements`) for its law.
+
+def law_parameters(element, params: dict, kind: str) -> np.ndarray:
+    """The flat parameter vector of one element (of :mod:`raildyn.model.elements`) of element
+    kind ``kind`` for its law (``ElementKind.parameters``).
 
     ``params`` are the connection's validated parameters (its kind's fields)."""
-    m = len(element.local)
-    if law in ("linear", "air_spring_pair"):
-        K = element.stiffness if element.stiffness is not None else np.zeros((m, m))
-        C = element.damping if element.damping is not None else np.zeros((m, m))
-        if np.any(K - np.diag(np.diag(K))) or np.any(C - np.diag(np.diag(C))):
-            raise ValueError(f"element {element.name!r}: the compiled law 'linear' takes "
-                             "diagonal local matrices")
-        return np.ravel(np.column_stack([np.diag(K), np.diag(C)]))
-    if law == "series_damper":
-        return np.array([params["series_stiffness"], params["damping"],
-                         params.get("blow_off_force", 0.0), params.get("blow_off_damping", 0.0)])
-    if law == "rotational_series_damper":
-        return np.array([element.series_stiffness[0], element.series_damping[0], 0.0, 0.0])
-    if law == "bump_stop":
-        return np.array([params["stiffness"], params["clearance"]])
-    raise ValueError(f"no compiled law {law!r}")
+    k = KINDS[kind]
+    if k.parameters is None:
+        raise ValueError(f"element kind {kind!r} has no compiled law")
+    return np.asarray(k.parameters(element, params), dtype=float)
 
 
-@numba.njit(cache=True, inline="always")
-def blow_off_velocity(force, c, f_b, c_b):
-    """Stroke velocity [m/s] of a damper carrying ``force`` [N]: slope c [N·s/m] up to the
-    blow-off force f_b [N], slope c_b beyond (odd in the force); f_b = 0: no blow-off
-    (the inverse of the two-segment force–velocity curve of :mod:`raildyn.model.laws`)."""
-    a = abs(force)
-    if f_b <= 0.0 or a <= f_b or c_b <= 0.0:
-        v = a / c
-    else:
-        v = f_b / c + (a - f_b) / c_b
-    return v if force >= 0.0 else -v
+def dispatcher_source(ids) -> str:
+    """Python source of the dispatcher over the laws numbered ``ids`` (functions
+    ``_law_0 …``, in that order): one branch per law number, NaN forces for any other."""
+    lines = ["def _make(_stamp):",
+             "    def element_law(law, d, dd, m, par, p0, s, s0, f, sdot):",
+             "        if _stamp == 0:",
+             "            return"]
+    for i, n in enumerate(ids):
+        lines.append(f"        {'if' if i == 0 else 'elif'} law == {n}:")
+        lines.append(f"            _law_{i}(d, dd, m, par, p0, s, s0, f, sdot)")
+    lines += ["        else:" if len(ids) else "        if True:",
+              "            for i in range(m):",
+              "                f[i] = math.nan",
+              "    return element_law", ""]
+    return "\n".join(lines)
 
 
-@numba.njit(cache=True)
-def element_law(law, d, dd, m, par, p0, s, s0, f, sdot):
-    """Local forces ``f[:m]`` and internal-state rates ``sdot[s0:]`` of one element.
+def _stamp(laws) -> int:
+    """A 62-bit hash of the laws (numbers, names, the source of their modules): a closure
+    constant of the dispatcher, so part of numba's cache key, which otherwise holds only the
+    dispatcher's bytecode (the same for any laws of the same count)."""
+    h = hashlib.sha256()
+    for L in laws:
+        h.update(f"{_law_id(L.name)} {L.name} {L.function.py_func.__module__}".encode())
+        h.update(inspect.getsource(inspect.getmodule(L.function.py_func)).encode())
+    return int.from_bytes(h.digest()[:8], "little") >> 2 or 1
+
+
+def _dispatcher(laws=None, cache=True):
+    """The compiled dispatcher over ``laws`` (default every registered law)."""
+    laws = list(LAWS.values()) if laws is None else list(laws)
+    # compiled under this file's name, so that numba caches it here
+    namespace = {"math": math, "__name__": __name__}
+    namespace.update({f"_law_{i}": L.function for i, L in enumerate(laws)})
+    exec(compile(dispatcher_source([_law_id(L.name) for L in laws]), __file__, "exec"),
+         namespace)
+    fn = namespace["_make"](_stamp(laws))
+    fn.__doc__ = _DOC
+    return numba.njit(cache=cache)(fn)
+
+
+_DOC = """Local forces ``f[:m]`` and internal-state rates ``sdot[s0:]`` of one element.
 
     Parameters
     ----------
@@ -108,15 +147,5 @@ def element_law(law, d, dd, m, par, p0, s, s0, f, sdot):
     s, sdot : ndarray
         Internal states and their rates; this element's from ``s0``.
     """
-    if law == 0 or law == 1:
-        for i in range(m):
-            f[i] = par[p0 + 2 * i] * d[i] + par[p0 + 2 * i + 1] * dd[i]
-    elif law == 2 or law == 3:
-        F = par[p0] * (d[0] - s[s0])
-        f[0] = F
-        sdot[s0] = blow_off_velocity(F, par[p0 + 1], par[p0 + 2], par[p0 + 3])
-    elif law == 4:
-        k = par[p0]
-        g = par[p0 + 1]
-        a = abs(d[0]) - g
-        f[0] = 0.0 if a <= 0.0 else math.copysign(k * a, d[0])
+
+element_law = _dispatcher()

@@ -6,7 +6,7 @@ import numba
 import numpy as np
 
 __all__ = ["damper_curve_force", "damper_curve_velocity", "damper_curve_slope",
-           "check_damper_curve"]
+           "check_damper_curve", "nishimura_air_spring", "nishimura_maxwell"]
 
 
 @numba.njit(cache=True)
@@ -64,3 +64,55 @@ def check_damper_curve(velocities, forces, path: str) -> tuple[np.ndarray, np.nd
     if np.any(np.diff(f) < 0):
         raise InputError(path, "forces must not decrease with velocity (a damper dissipates)")
     return v, f
+
+
+@numba.njit(cache=True)
+def nishimura_air_spring(x, x_r, k1, k2, k3, c):
+    """Force and internal rate of one Nishimura air spring (thesis §5.4.2, fig. 5.18).
+
+    Topology: the effective-area stiffness k1 in parallel with the bellows stiffness k2, which
+    is in series with the reservoir stiffness k3 in parallel with the orifice damping c
+    (Nishimura's model as drawn in the thesis's fig. 5.18; :class:`raildyn.spec.train.
+    NishimuraAirSpring`). x_r is the deflection of the k3 ∥ c branch.
+
+    Parameters
+    ----------
+    x : float
+        Spring compression [m].
+    x_r : float
+        Internal deflection [m].
+    k1, k2, k3 : float
+        Stiffnesses [N/m].
+    c : float
+        Orifice damping [N s/m].
+
+    Returns
+    -------
+    F : float
+        Force [N], F = k1 x + k2 (x − x_r).
+    x_r_dot : float
+        dx_r/dt [m/s] from c ẋ_r = k2 (x − x_r) − k3 x_r.
+
+    Notes
+    -----
+    Complex stiffness K(iω) = k1 + k2 (k3 + iωc) / (k2 + k3 + iωc): k1 + k2 k3/(k2 + k3) in the
+    static limit, k1 + k2 at high frequency; the dissipated power c ẋ_r² is never negative.
+    """
+    f2 = k2 * (x - x_r)
+    return k1 * x + f2, (f2 - k3 * x_r) / c
+
+
+def nishimura_maxwell(k1: float, k2: float, k3: float, c: float) -> tuple[float, float, float]:
+    """The Nishimura air spring (:func:`nishimura_air_spring`) as a spring in parallel with a
+    Maxwell element: (k_p [N/m], k_s [N/m], c_s [N·s/m]).
+
+    The branch k2 in series with (k3 ∥ c) has the complex stiffness
+    k2 (k3 + iωc) / (k2 + k3 + iωc) = k∞ + k_s iωc_s / (k_s + iωc_s) with
+    k∞ = k2 k3 / (k2 + k3) (its static limit), k_s = k2 − k∞ = k2² / (k2 + k3) and the same
+    pole, k_s / c_s = (k2 + k3) / c: c_s = c k2² / (k2 + k3)². So the whole spring is
+    k_p = k1 + k∞ in parallel with (k_s in series with c_s), the linear model's element
+    (``series_stiffness``, ``series_damping``); its stroke is s = (k2 + k3) x_r / k2.
+    """
+    k_inf = k2 * k3 / (k2 + k3)
+    ks = k2 * k2 / (k2 + k3)
+    return k1 + k_inf, ks, c * ks / (k2 + k3)

@@ -268,7 +268,7 @@ def _kernel_source_stamp() -> int:
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     h = hashlib.sha256()
     for sub in ("simulation", "contact", "track", "model"):
-        for path in sorted(glob.glob(os.path.join(root, sub, "*.py"))):
+        for path in sorted(glob.glob(os.path.join(root, sub, "**", "*.py"), recursive=True)):
             with open(path, "rb") as fh:
                 h.update(fh.read())
     return int.from_bytes(h.digest()[:8], "little") >> 2 or 1

@@ -86,7 +86,7 @@ import numba
 
 from ..contact.creep import LAW_IDS, creep_forces_by_id_with_coefficients
 from ..contact.kalker import kalker_coefficients_nb
-from ..model.laws import damper_curve_velocity
+from ..model.laws import damper_curve_velocity, nishimura_air_spring
 from ..contact.creepage import contact_creepages_nb
 from ..contact.geometry import evaluate_ppoly_uniform_into
 from ..contact.hertz import hertz_contact_nb
@@ -173,42 +173,6 @@ def band_solve(B, bw, x):
 
 # ---------------------------------------------------------------------------------------------
 # contact geometry evaluation
-
-@numba.njit(cache=True)
-def nishimura_air_spring(x, x_r, k1, k2, k3, c):
-    """Force and internal rate of one Nishimura air spring (thesis §5.4.2, fig. 5.18).
-
-    Topology: the effective-area stiffness k1 in parallel with the bellows stiffness k2, which
-    is in series with the reservoir stiffness k3 in parallel with the orifice damping c
-    (Nishimura's model as drawn in the thesis's fig. 5.18; :class:`raildyn.spec.train.
-    NishimuraAirSpring`). x_r is the deflection of the k3 ∥ c branch.
-
-    Parameters
-    ----------
-    x : float
-        Spring compression [m].
-    x_r : float
-        Internal deflection [m].
-    k1, k2, k3 : float
-        Stiffnesses [N/m].
-    c : float
-        Orifice damping [N s/m].
-
-    Returns
-    -------
-    F : float
-        Force [N], F = k1 x + k2 (x − x_r).
-    x_r_dot : float
-        dx_r/dt [m/s] from c ẋ_r = k2 (x − x_r) − k3 x_r.
-
-    Notes
-    -----
-    Complex stiffness K(iω) = k1 + k2 (k3 + iωc) / (k2 + k3 + iωc): k1 + k2 k3/(k2 + k3) in the
-    static limit, k1 + k2 at high frequency; the dissipated power c ẋ_r² is never negative.
-    """
-    f2 = k2 * (x - x_r)
-    return k1 * x + f2, (f2 - k3 * x_r) / c
-
 
 @numba.njit(cache=True)
 def _wheel_creep(N, wk, o, mode, law, fp, Estar, Gm, nu, mu, corr, solid):

@@ -25,7 +25,7 @@ import scipy.sparse.csgraph
 from ..errors import InputError, ModelError
 from ..model.builders import static_deflection
 from ..model.kind_laws import LAW_IDS, LAW_STATES, law_parameters
-from ..model.kinds import KINDS, BuildContext
+from ..model.kinds import KINDS, LAWS, BuildContext
 from ..model.topology import BODY_DOFS, FRAME, TRACK, Reduction
 from ..track.alignment import build_alignment
 from . import topology_kernel as tk
@@ -206,12 +206,12 @@ def _element_table(model, red, con, bodies, frames):
         if kind.law not in LAW_IDS:
             raise InputError(f"{conn.path or conn.name}.kind", f"{conn.kind!r} has no "
                              "compiled law on the topology kernel")
-        els = kind.build(conn, ctx)
-        els_full = KINDS[conn.kind].build(dataclasses.replace(conn), ctx_full)
+        els = kind.kernel_elements(conn, ctx)     # (a bump stop with a clearance: no
+        els_full = kind.kernel_elements(dataclasses.replace(conn), ctx_full)   # linear element)
         for e, ef in zip(els, els_full):
             el_law.append(LAW_IDS[kind.law])
             el_par.append(len(par))
-            par.extend(law_parameters(e, conn.params, kind.law))
+            par.extend(law_parameters(e, conn.params, conn.kind))
             el_state.append(ns)
             ns += LAW_STATES[kind.law]
             for i in range(len(e.local)):
@@ -431,22 +431,19 @@ class TopologySystem:
         if pert is not None and pert.kind == "kink":
             raise InputError("perturbation", "a kink in the track is not yet on the topology "
                              "kernel; use the Talgo kernel or an initial displacement")
-        ld = getattr(getattr(desc, "intercar", None), "longitudinal_dampers", None)
-        if ld is not None:
-            v, f = np.asarray(ld.velocities, float), np.asarray(ld.forces, float)
-            slope = (f[1] - f[0]) / (v[1] - v[0])
-            if not np.allclose(f, slope * v, rtol=1e-9, atol=0.0):
-                raise InputError("intercar_types.longitudinal_dampers.forces", "the topology "
-                                 "carries the inter-car dampers' linear slope only; a "
-                                 "force–velocity curve that is not a straight line is not yet "
-                                 "on the topology kernel (use the Talgo kernel)")
         nlp = nonlinear if nonlinear is not None else getattr(desc, "nonlinear", None)
         if nlp is None:
             raise InputError("nonlinear", "the description has no [nonlinear] data (wheel "
                              "profile, materials, friction); pass nonlinear=")
-        if getattr(nlp, "air_spring_model", "linear") != "linear":
-            raise InputError("nonlinear.air_spring_model", f"got {nlp.air_spring_model!r}; the "
-                             "topology kernel runs the linear air springs (Nishimura not yet)")
+        # the air springs' law is the model's (its builder writes nishimura_air_springs
+        # elements when [nonlinear] air_spring_model = "nishimura"): a request for Nishimura
+        # on a model built without them is refused rather than run linear
+        if getattr(nlp, "air_spring_model", "linear") == "nishimura" and not any(
+                c.kind == "nishimura_air_springs" for c in red.topology.connections):
+            raise InputError("nonlinear.air_spring_model", "got 'nishimura' but the model has "
+                             "no nishimura_air_springs elements; build it from a description "
+                             "with [nonlinear] air_spring_model = 'nishimura' and "
+                             "[suspensions.*.nishimura] data")
         self.model = model
         self.reduction = red
         self.track = track
@@ -871,7 +868,8 @@ class TopologySystem:
 
     def mechanical_energy(self, x) -> float:
         """Kinetic + elastic + gravitational energy on straight track [J] (for the
-        energy-conservation check; elastic energy of the linear, bump-stop and series laws)."""
+        energy-conservation check; elastic energy of each element from its law,
+        ``raildyn.model.kinds.Law.energy``)."""
         q, v, s = self.unpack(x)
         b = self.body_dofs(x)
         E = 0.5 * v @ self.mass_matrix(q) @ v
@@ -882,15 +880,15 @@ class TopologySystem:
             if i is not None:
                 E += bod.mass * g * b[i]
         D = self.data
+        laws = {LAW_IDS[name]: L for name, L in LAWS.items()}
         for e in range(D.n_el):
-            law, p0 = int(D.el_law[e]), int(D.el_par[e])
-            for li, row in enumerate(range(D.el_row[e], D.el_row[e + 1])):
-                sl = slice(D.l_ptr[row], D.l_ptr[row + 1])
-                d = float(D.l_val[sl] @ b[D.l_idx[sl]]) - D.l_d0[row]
-                if law in (0, 1):
-                    E += 0.5 * D.par[p0 + 2 * li] * d * d
-                elif law in (2, 3):
-                    E += 0.5 * D.par[p0] * (d - s[D.el_state[e]]) ** 2
-                elif law == 4:
-                    E += 0.5 * D.par[p0] * max(abs(d) - D.par[p0 + 1], 0.0) ** 2
+            law = laws[int(D.el_law[e])]
+            rows = range(D.el_row[e], D.el_row[e + 1])
+            d = np.array([float(D.l_val[D.l_ptr[r]:D.l_ptr[r + 1]]
+                                @ b[D.l_idx[D.l_ptr[r]:D.l_ptr[r + 1]]]) - D.l_d0[r]
+                          for r in rows])
+            if law.energy is None:
+                raise InputError("model", f"the compiled law {law.name!r} states no elastic "
+                                 "energy (mechanical_energy)")
+            E += law.energy(d, D.par, int(D.el_par[e]), s, int(D.el_state[e]))
         return float(E)

@@ -75,7 +75,7 @@ AIR_SPRING = Table({
                     **_pos),
         "c": Field("float", "N*s/m", "orifice damping between bellows and reservoir", **_pos),
     }, doc="Nishimura air-spring model of one air spring (vertical; thesis §5.4.2 fig. 5.18), "
-           "used by the nonlinear simulation when [nonlinear] air_spring_model = 'nishimura'",
+           "used (in place of kz, dz) when [nonlinear] air_spring_model = 'nishimura'",
         required=False),
 }, doc="a car-rodal suspension type: two air springs (linear model)")
 
@@ -158,8 +158,9 @@ NONLINEAR = Table({
                       default=0.3, minimum=0.01, maximum=1.5),
     "creep_law": Field("str", "", "creep law name (raildyn.contact.creep.CREEP_LAWS)",
                        default="shen-hedrick-elkins"),
-    "air_spring_model": Field("choice", "", "vertical air-spring law of the nonlinear model: "
-                              "linear kz/dz or Nishimura (needs [suspensions.*.nishimura])",
+    "air_spring_model": Field("choice", "", "vertical air-spring law: linear kz/dz or "
+                              "Nishimura (needs [suspensions.*.nishimura]; the linear model "
+                              "then carries its exact linearisation, internal states included)",
                               choices=("linear", "nishimura"), default="linear"),
     "u_max": Field("float", "m", "half range of the contact tables in lateral displacement",
                    default=0.012, minimum=0.002, maximum=0.03),

@@ -105,6 +105,10 @@ def talgo_topology(train: Train, rear_neighbour: str | None = None,
                  for k, b in enumerate(cars)]
               + [Coordinate(f"u{j + 1}", (((b.name, "y"), 1.0),)) for j, b in enumerate(rodales)])
 
+    # [nonlinear] air_spring_model = "nishimura": the vertical and roll of each pair are the
+    # Nishimura springs (the linear model carries their exact linearisation, internal states
+    # included), the lateral stays the pair's linear ky, dy
+    nishimura = train.nonlinear.air_spring_model == "nishimura"
     conns = []
     for j in range(n):
         s, k = train.suspensions[j], train.supported_car[j]
@@ -115,8 +119,15 @@ def talgo_topology(train: Train, rear_neighbour: str | None = None,
             f"air springs {j + 1}", "air_spring_pair", cars[k].name, f"air {side}",
             rodales[j].name, "air", station=j,
             params=dict(lateral_stiffness=s.lateral_stiffness, lateral_damping=s.lateral_damping,
-                        vertical_stiffness=s.vertical_stiffness,
-                        vertical_damping=s.vertical_damping, semi_spacing=s.semi_spacing)))
+                        vertical_stiffness=0.0 if nishimura else s.vertical_stiffness,
+                        vertical_damping=0.0 if nishimura else s.vertical_damping,
+                        semi_spacing=s.semi_spacing)))
+        if nishimura:
+            ni = s.nishimura
+            conns.append(Connection(
+                f"air springs {j + 1} nishimura", "nishimura_air_springs", cars[k].name,
+                f"air {side}", rodales[j].name, "air", station=j,
+                params=dict(k1=ni.k1, k2=ni.k2, k3=ni.k3, c=ni.c, semi_spacing=s.semi_spacing)))
     ic, ld = train.intercar, train.intercar.longitudinal_dampers
     for j in range(1, n - 1):
         conns.append(Connection(
@@ -129,10 +140,12 @@ def talgo_topology(train: Train, rear_neighbour: str | None = None,
             conns.append(Connection(
                 f"longitudinal dampers {j + 1}", "rotational_series_damper", cars[j].name,
                 "rear", cars[j - 1].name, "front", station=j,
+                path=f"intercar_types.{ic.name}.longitudinal_dampers",
                 params=dict(rotation="yaw", series_stiffness=ld.series_stiffness,
                             damping=damper_curve_slope(np.array(ld.velocities),
                                                        np.array(ld.forces)),
-                            lever_arm=ld.lateral_offset)))
+                            lever_arm=ld.lateral_offset, velocities=tuple(ld.velocities),
+                            forces=tuple(ld.forces))))
     for end, j, car, side in ((train.rear_end, 0, cars[0], "rear"),
                               (train.front_end, n - 1, cars[-1], "front")):
         if end.condition == "restrained":
@@ -154,8 +167,10 @@ def _thesis_order(n_cars):
             by.setdefault(e.name.split(" ")[0], []).append(e)
         out = list(cars)
         contacts, airs = by.get("contact", []), by.get("air", [])
+        nish = [e for e in airs if e.name.endswith(" nishimura")]
+        airs = [e for e in airs if not e.name.endswith(" nishimura")]
         for j, r in enumerate(rods):
-            out += [r, contacts[j], airs[j]]
+            out += [r, contacts[j], airs[j]] + ([nish[j]] if nish else [])
         rest = [e for e in conns if e.kind in ("intercar",)]
         out += rest + [e for e in conns if e.kind == "end"]
         assert len(out) == len(bodies) + len(conns)
