@@ -462,6 +462,44 @@ def _linearisation_error(model, **kw):
     return system, x0, J[np.ix_(order, order)], A, Jc[np.ix_(order, order)]
 
 
+def test_linearisation_with_nishimura_and_damper_curves_has_the_linear_model_eigenvalues():
+    """The Talgo set (restrained ends) with Nishimura air springs and inter-car damper curves:
+    the linear model carries the Nishimura springs' linearisation (raildyn.model.laws.
+    nishimura_maxwell: a spring in parallel with a Maxwell element, internal states) and the
+    curves' slopes at 0; the kernel keeps the springs' own internal states (the branch
+    deflections x_r, the Talgo kernel's), so the two state vectors differ by a linear map and
+    the Jacobian at the static equilibrium (Joly/Kalker contact, central differences) has the
+    eigenvalues of the linear state matrix A(V): each within 1e-6 of max(|λ|, 1) (k1 1 %
+    larger moves one by more than 1e-4)."""
+    raw = tomllib.loads((EXAMPLES / "talgo_like_5.toml").read_text())
+    end = dict(condition="restrained", lateral_stiffness=2e6, lateral_damping=2e5,
+               yaw_stiffness=5e7, yaw_damping=1e6)
+    raw["rear_end"], raw["front_end"] = dict(end), dict(end)
+    for sp in raw["suspensions"].values():
+        sp["nishimura"] = {"k1": 1e5, "k2": 4e5, "k3": 2e5, "c": 3e4}
+    raw.setdefault("nonlinear", {})["air_spring_model"] = "nishimura"
+    ic = raw["intercar_types"]["standard"]
+    ic["yaw_stiffness"] = ic["yaw_damping"] = 0.0
+    ic["longitudinal_dampers"] = {"series_stiffness": 5e6, "lateral_offset": 1.2,
+                                  "velocities": [0.0, 0.1, 1.0], "forces": [0.0, 2e4, 5e4]}
+    train = parse(raw)
+    model = assemble_talgo(train)
+    n = train.n_rodales
+    assert model.Ss.shape == (2 * n + n - 2,) * 2          # two per pair, one per joint
+    system = TopologySystem(model, straight_track(), V, contact="joly")
+    x0 = static_equilibrium(system, 0.0)
+    lam_k = np.linalg.eigvals(central_jacobian(system, 0.0, x0))
+    lam_a = np.linalg.eigvals(state_matrix(model, V))
+    assert lam_k.size == lam_a.size
+    for lam in lam_a:
+        assert np.min(np.abs(lam_k - lam)) < 1e-6 * max(abs(lam), 1.0), lam
+    # the check can fail: k1 of the springs 1 % larger moves some eigenvalue by far more
+    for sp in raw["suspensions"].values():
+        sp["nishimura"]["k1"] *= 1.01
+    lam_p = np.linalg.eigvals(state_matrix(assemble_talgo(parse(raw)), V))
+    assert max(np.min(np.abs(lam_k - lam)) / max(abs(lam), 1.0) for lam in lam_p) > 1e-4
+
+
 @pytest.mark.parametrize("which", ["talgo", "talgo gravity roll", "bogie car", "jakobs"])
 def test_linearisation_on_straight_track_is_the_linear_model(which):
     """With Joly's geometry and Kalker's linear law the Jacobian of the kernel's right-hand

@@ -29,9 +29,11 @@ Numba caches each compiled function against its own file only. The dispatcher's 
 holds a stamp of the laws (their numbers, names and modules' source), so it is recompiled
 when they change; the kernel's own cached compilations (``__pycache__`` of
 :mod:`raildyn.simulation`) are not: after a law module is added they still carry the former
-dispatcher, in which the new law's number gives NaN forces (the integrator stops on them)
-rather than silently no force, while the other laws keep their numbers (a law's number is
-its name's, not its rank). Clearing that cache recompiles the kernel with the new law.
+dispatcher. So the kernel freezes :data:`LAW_STAMP` in its own cached code as well, and
+:class:`raildyn.simulation.topology_system.TopologySystem` compares the two and drops the
+kernel's cached compilations when they differ; failing that, a law number the compiled
+dispatcher does not know gives NaN forces, never silently none (a law's number is its
+name's, not its rank, so the others keep theirs).
 """
 
 from __future__ import annotations
@@ -50,6 +52,7 @@ from .kinds.series import blow_off_velocity
 __all__ = [
     "LAW_IDS",
     "LAW_PARAMETERS",
+    "LAW_STAMP",
     "LAW_STATES",
     "blow_off_velocity",
     "dispatcher_source",
@@ -149,3 +152,8 @@ _DOC = """Local forces ``f[:m]`` and internal-state rates ``sdot[s0:]`` of one e
     """
 
 element_law = _dispatcher()
+
+LAW_STAMP: int = _stamp(LAWS.values())
+"""The registered laws' stamp (:func:`_stamp`). A compiled kernel that freezes it (a global
+is a compile-time constant for numba) tells whether its cached code predates the laws
+(``raildyn.simulation.topology_kernel.law_stamp``)."""

@@ -26,7 +26,11 @@ def damper_curve_force(velocity: float, velocities: np.ndarray, forces: np.ndarr
         slope = (forces[n - 1] - forces[n - 2]) / (velocities[n - 1] - velocities[n - 2])
         f = forces[n - 1] + slope * (v - velocities[n - 1])
     else:
-        i = np.searchsorted(velocities, v, side="right") - 1
+        # the segment [v_i, v_i+1) holding v (a scan: the tables have a few points, and it
+        # compiles lighter than np.searchsorted in the kernels that inline it)
+        i = 0
+        while velocities[i + 1] <= v:
+            i += 1
         t = (v - velocities[i]) / (velocities[i + 1] - velocities[i])
         f = forces[i] + t * (forces[i + 1] - forces[i])
     return f if velocity >= 0 else -f

@@ -23,7 +23,8 @@ Elements
 --------
 Every connection's element has local coordinates ``d = L b`` (``L``: the rows its kind's
 ``build`` returns, computed over the body degrees of freedom themselves) and its compiled law
-(:mod:`raildyn.model.kind_laws`) gives the local forces f; the body forces are ``F = −Lᵀ f``
+(:mod:`raildyn.model.kind_laws`) gives the local forces f (and its internal states' rates);
+the body forces are ``F = −Lᵀ f``
 and the generalised forces ``Q = T′ᵀ F`` plus, for the contact bodies, ``tᵀ (Γw′ F_z + Γθ′ F_φ)``.
 A coupler's deflection is measured from its deflection at the vehicles' own static state
 (``l_d0``: the builders assemble couplers unstrained there, so they carry no weight, as the
@@ -71,9 +72,9 @@ in the Talgo kernel. Deviations from the Talgo kernel on curves (it measures the
 frames of their couplings): the car's frame loads are taken at its centre instead of as the
 mean over its two couplings (equal on arcs and on clothoids to first order in the cant).
 
-Not (yet) on this kernel: track irregularities and kinks, the Nishimura air spring, inter-car
-damper curves that are not straight lines (:class:`raildyn.simulation.topology_system.
-TopologySystem` refuses them); the cant offsets of ``roll = "track"`` markers away from their
+Not (yet) on this kernel: track irregularities and kinks (:class:`raildyn.simulation.
+topology_system.TopologySystem` refuses them; the Nishimura air springs and the dampers'
+force–velocity curves are compiled laws of their kinds, :mod:`raildyn.model.kinds`); the cant offsets of ``roll = "track"`` markers away from their
 body's station (none in the shipped builders: the Talgo rodal's marker sits at its station).
 A body's own stiffness (the carbody gravitational-roll option, −m g h) is a linear element
 on its roll (the Talgo kernel: m g h sin φ with the frame's specific force; equal to first
@@ -96,7 +97,7 @@ from ..contact.creep import (
 from ..contact.creepage import contact_creepages_nb
 from ..contact.hertz import hertz_contact_nb
 from ..contact.kalker import kalker_coefficients_nb
-from ..model.kind_laws import element_law
+from ..model.kind_laws import LAW_STAMP, element_law
 from ..track.alignment import angles_by_distance_into
 from .nonlinear import _ppoly_into, band_cholesky, band_solve
 
@@ -1044,3 +1045,12 @@ def record(t, x, D, xdot, k, X, XD, W, R):
         for c in range(D.diag_r.shape[1]):
             R[k, j, c] = D.diag_r[j, c]
     return nlift
+
+
+@numba.njit(cache=True)
+def law_stamp():
+    """The stamp of the compiled laws (:data:`raildyn.model.kind_laws.LAW_STAMP`) as frozen in
+    this file's cached code: it differs from the current one when numba's cache of this
+    file predates the laws (numba keys it to this file only), and then so does the
+    dispatcher compiled into the kernel (``TopologySystem`` drops the cache then)."""
+    return LAW_STAMP

@@ -19,6 +19,7 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 import scipy.sparse.csgraph
 
@@ -176,6 +177,20 @@ def _offsets(topo, bodies, frames, A, elim_rows, nb):
         G[np.abs(G) < 1e-14 * max(1.0, np.abs(G).max())] = 0.0
         G[elim_rows] = 0.0
     return off_terms, G
+
+
+def _current_laws():
+    """Drop numba's cached compilations of the kernel when they predate the compiled laws
+    (:mod:`raildyn.model.kind_laws`: numba keys a cache to its own file only, so a kernel
+    cached before a law module was added or changed would run the former laws); they are
+    then compiled anew on their first call."""
+    from ..model.kind_laws import LAW_STAMP
+    if tk.law_stamp() == LAW_STAMP:
+        return
+    for obj in vars(tk).values():
+        if isinstance(obj, numba.core.registry.CPUDispatcher) and obj._cache is not None:
+            obj._cache.flush()
+    tk.law_stamp.recompile()
 
 
 def _element_table(model, red, con, bodies, frames):
@@ -444,6 +459,7 @@ class TopologySystem:
                              "no nishimura_air_springs elements; build it from a description "
                              "with [nonlinear] air_spring_model = 'nishimura' and "
                              "[suspensions.*.nishimura] data")
+        _current_laws()
         self.model = model
         self.reduction = red
         self.track = track
