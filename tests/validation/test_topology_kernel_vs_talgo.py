@@ -141,6 +141,7 @@ def test_guidance_yaw_on_a_transition_is_the_chord_geometry():
     them to 1e-6; the Talgo kernel's chord form of the offset ψ0 (eq. 5.28-5.29) gives ±κ′a²/4
     (0.08 mrad more on this clothoid, zero on arcs and straights; docs/findings.md)."""
     from scipy.integrate import quad
+
     from raildyn.track.alignment import angles_by_distance
     tr = train()
     track = load_track(EXAMPLES / "curve_R1500.toml")

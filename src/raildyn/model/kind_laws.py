@@ -120,7 +120,10 @@ def _stamp(laws) -> int:
     h = hashlib.sha256()
     for L in laws:
         h.update(f"{_law_id(L.name)} {L.name} {L.function.py_func.__module__}".encode())
-        h.update(inspect.getsource(inspect.getmodule(L.function.py_func)).encode())
+        try:
+            h.update(inspect.getsource(inspect.getmodule(L.function.py_func)).encode())
+        except (OSError, TypeError):       # no source (a frozen install): the law's bytecode
+            h.update(L.function.py_func.__code__.co_code)
     return int.from_bytes(h.digest()[:8], "little") >> 2 or 1
 
 

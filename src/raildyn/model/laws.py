@@ -5,8 +5,14 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-__all__ = ["damper_curve_force", "damper_curve_velocity", "damper_curve_slope",
-           "check_damper_curve", "nishimura_air_spring", "nishimura_maxwell"]
+__all__ = [
+    "check_damper_curve",
+    "damper_curve_force",
+    "damper_curve_slope",
+    "damper_curve_velocity",
+    "nishimura_air_spring",
+    "nishimura_maxwell",
+]
 
 
 @numba.njit(cache=True)

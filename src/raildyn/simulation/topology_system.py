@@ -190,7 +190,8 @@ def _current_laws():
     for obj in vars(tk).values():
         if isinstance(obj, numba.core.registry.CPUDispatcher) and obj._cache is not None:
             obj._cache.flush()
-    tk.law_stamp.recompile()
+            if obj.overloads:           # already loaded in this process: compile them anew
+                obj.recompile()
 
 
 def _element_table(model, red, con, bodies, frames):

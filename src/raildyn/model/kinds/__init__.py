@@ -25,11 +25,30 @@ from __future__ import annotations
 import importlib
 import pkgutil
 
-from .base import (KINDS, LAWS, BuildContext, ElementKind, Law, build_elements, check_params,
-                   law, register)
+from .base import (
+    KINDS,
+    LAWS,
+    BuildContext,
+    ElementKind,
+    Law,
+    build_elements,
+    check_params,
+    law,
+    register,
+)
 
-__all__ = ["ElementKind", "KINDS", "LAWS", "Law", "register", "law", "build_elements",
-           "BuildContext", "check_params", "MODULES"]
+__all__ = [
+    "KINDS",
+    "LAWS",
+    "MODULES",
+    "BuildContext",
+    "ElementKind",
+    "Law",
+    "build_elements",
+    "check_params",
+    "law",
+    "register",
+]
 
 MODULES: tuple[str, ...] = tuple(sorted(
     m.name for m in pkgutil.iter_modules(__path__) if m.name != "base"))

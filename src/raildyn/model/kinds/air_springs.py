@@ -20,8 +20,16 @@ from ...spec.schema import Field
 from ..elements import Element
 from ..laws import nishimura_air_spring, nishimura_maxwell
 from ..topology import Connection
-from .base import (NONNEGATIVE, POSITIVE, BuildContext, element, law, register, relative,
-                   relative_rotation)
+from .base import (
+    NONNEGATIVE,
+    POSITIVE,
+    BuildContext,
+    element,
+    law,
+    register,
+    relative,
+    relative_rotation,
+)
 
 _SPACING = Field("float", "m", "c: lateral half-distance of the two springs",
                  minimum=0.1, maximum=2.5)

@@ -17,8 +17,8 @@ Local coordinates and signs: a connection's deflection is marker a minus marker 
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 
@@ -26,9 +26,25 @@ from ...errors import InputError
 from ..elements import Element
 from ..topology import FRAME, TRACK, Connection, Reduction
 
-__all__ = ["ElementKind", "KINDS", "LAWS", "Law", "register", "law", "build_elements",
-           "BuildContext", "check_params", "diagonal_parameters", "relative",
-           "relative_rotation", "element", "AXES", "ROTATIONS", "POSITIVE", "NONNEGATIVE"]
+__all__ = [
+    "AXES",
+    "KINDS",
+    "LAWS",
+    "NONNEGATIVE",
+    "POSITIVE",
+    "ROTATIONS",
+    "BuildContext",
+    "ElementKind",
+    "Law",
+    "build_elements",
+    "check_params",
+    "diagonal_parameters",
+    "element",
+    "law",
+    "register",
+    "relative",
+    "relative_rotation",
+]
 
 POSITIVE = dict(minimum=0.0, exclusive_minimum=True)
 """Field options of a strictly positive parameter."""

@@ -12,8 +12,18 @@ import numpy as np
 from ...spec.schema import Field
 from ..elements import Element
 from ..topology import Connection
-from .base import (AXES, NONNEGATIVE, POSITIVE, ROTATIONS, BuildContext, element, law,
-                   register, relative, relative_rotation)
+from .base import (
+    AXES,
+    NONNEGATIVE,
+    POSITIVE,
+    ROTATIONS,
+    BuildContext,
+    element,
+    law,
+    register,
+    relative,
+    relative_rotation,
+)
 
 
 def _energy(d, par, p0, s, s0):

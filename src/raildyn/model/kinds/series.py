@@ -29,8 +29,17 @@ from ...spec.schema import Field
 from ..elements import Element
 from ..laws import check_damper_curve, damper_curve_slope, damper_curve_velocity
 from ..topology import Connection
-from .base import (AXES, NONNEGATIVE, POSITIVE, ROTATIONS, BuildContext, law, register,
-                   relative, relative_rotation)
+from .base import (
+    AXES,
+    NONNEGATIVE,
+    POSITIVE,
+    ROTATIONS,
+    BuildContext,
+    law,
+    register,
+    relative,
+    relative_rotation,
+)
 
 __all__ = ["blow_off_velocity", "series_damper_law"]
 

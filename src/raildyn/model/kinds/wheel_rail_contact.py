@@ -10,6 +10,7 @@ from ..topology import Connection
 from ..track_inputs import contact_inputs, track_rows
 from .base import BuildContext, register
 
+
 @register("wheel_rail_contact",
           "wheel–rail contact of a wheelset or single-axle running gear: Kalker's linear creep "
           "forces and the gravitational stiffness of the rigid contact on Joly's geometry "
