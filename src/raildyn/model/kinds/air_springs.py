@@ -70,7 +70,7 @@ def _energy(d, par, p0, s, s0):
 @law("nishimura_air_springs", states=2, energy=_energy,
      parameters="k1, k2, k3 [N/m], c [N·s/m] of one spring, semi-spacing c [m]",
      doc="two Nishimura air springs at ±c on (vertical, roll) (thesis §5.4.2, fig. 5.18)")
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def nishimura_air_springs_law(d, dd, m, par, p0, s, s0, f, sdot):
     """Vertical force [N] and roll moment [N·m] of the pair, and the rates [m/s] of its two
     internal deflections (module docstring)."""

@@ -23,7 +23,7 @@ def _energy(d, par, p0, s, s0):
 
 @law("bump_stop", states=0, energy=_energy, parameters="k [N/m], clearance g [m]",
      doc="f = k (|d| − g) sign d for |d| > g, else 0")
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def bump_stop_law(d, dd, m, par, p0, s, s0, f, sdot):
     """Force [N] of a bump stop of stiffness ``par[p0]`` and clearance ``par[p0 + 1]``."""
     k = par[p0]

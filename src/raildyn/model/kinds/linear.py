@@ -34,7 +34,7 @@ def _energy(d, par, p0, s, s0):
      parameters="k_1, c_1, k_2, c_2, … per local coordinate [N/m or N·m/rad, N·s/m or "
                 "N·m·s/rad]",
      doc="f_i = k_i d_i + c_i ḋ_i (diagonal local stiffness and damping)")
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def linear_law(d, dd, m, par, p0, s, s0, f, sdot):
     """f_i = k_i d_i + c_i ḋ_i [N or N·m] for i < m; parameters k_i, c_i from ``par[p0]``."""
     for i in range(m):

@@ -69,7 +69,7 @@ def _energy(d, par, p0, s, s0):
                 "m], n, then the curve's n velocities [m/s] and n forces [N] (n = 0: no curve)",
      doc="f = K (d − s), ṡ = v(f / a) / b with v the inverse force–velocity curve (table or "
          "blow-off; thesis §5.4.2)")
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def series_damper_law(d, dd, m, par, p0, s, s0, f, sdot):
     """Local force ``f[0]`` [N or N·m] and stroke rate ``sdot[s0]`` of a damper in series with
     its mounts (module docstring)."""
