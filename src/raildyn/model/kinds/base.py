@@ -246,7 +246,7 @@ def element(c: Connection, J, E, local, units, stiffness, damping, index=None, k
              **extra) -> Element:
     """An :class:`~raildyn.model.elements.Element` of connection ``c`` (its input map E
     kept only when it is not zero)."""
-    has_input = E is not None and np.any(E != 0.0)
+    has_input = E is not None and bool((np.asarray(E) != 0.0).any())
     return Element(name=c.name, kind=kind or c.kind, J=np.array(J), local=tuple(local),
                    local_units=tuple(units), stiffness=stiffness, damping=damping,
                    index=c.station if index is None else index,
