@@ -37,17 +37,20 @@ __all__ = ["StopEvent", "TopologySystem"]
 
 _DOF = {d: i for i, d in enumerate(BODY_DOFS)}
 
-JACOBIAN_BAND = 18
+JACOBIAN_BAND = 24
 """Default upper bound of the half bandwidth (in states) of the Jacobian handed to CVODE's
 direct backend (``TopologySystem.cvode_half_band``; :meth:`TopologySystem.jac`, which the
 linearised analyses read, keeps the reach of the forces). There the Jacobian serves CVODE's
-Newton iteration only (the error control does not use it), whose
-convergence it barely changes beyond the couplings of neighbouring bodies: per 6 s of the
-13-car set between power cars on the R 1500 m curve, half bands of 44 (the reach of the
-forces), 18 and 4 take 4 776, 4 740 and 4 851 Newton iterations, on a 5 s straight run of the
-TGV-like set at 60 m/s half bands of 74 and 18 take 11 521 and 11 502; the band factorisation
-costs ∝ half band² and each solve ∝ half band (−19 % and −24 % of the integration time of
-those two runs)."""
+Newton iteration only (the error control does not use it), whose convergence it barely
+changes beyond the couplings of neighbouring bodies: per 6 s of the 13-car set between power
+cars on the R 1500 m curve, half bands of 44 (the reach of the forces), 24, 18 and 4 take
+4 776, 4 844, 4 740 and 4 851 Newton iterations, on a 5 s straight run of the TGV-like set at
+60 m/s half bands of 74 and 18 take 11 521 and 11 502; the band factorisation costs ∝ half
+band² and each solve ∝ half band. The band changes the step sequence, hence the run within
+the integrator's error: on the 5-car set with Nishimura springs and damper curves
+(tests/validation/test_topology_kernel_vs_talgo.py) the rodales' displacements differ from
+the Talgo kernel's run by 2.9 µm with the full band (28), 6.2 µm at 24, 11.7 µm at 18 (the
+test allows 10 µm): 24, not 18."""
 
 
 def _contact_stop(system, x, dw, dr, ev, state, dt, t):
