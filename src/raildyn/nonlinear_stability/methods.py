@@ -56,6 +56,7 @@ class NonlinearCase:
     t_end: float = 10.0
     window: float = 2.0
     output_rate: float = 200.0
+    kernel: str = "talgo"
 
 
 def _as_description(system):
@@ -145,9 +146,23 @@ def _rig_system(case):
     return RigSystem(case.description, **kw)
 
 
+def _case_kernel(desc, kernel):
+    """``kernel`` checked for ``desc`` (:func:`raildyn.simulation.simulate`'s rule: "talgo"
+    or "topology" for a Train, default "talgo"; only "topology" for a consist; a rig has its
+    own model and takes none)."""
+    if isinstance(desc, Rig):
+        if kernel is not None:
+            raise InputError("kernel", f"got {kernel!r}; a rig runs on its own nonlinear model "
+                             "(give no kernel)")
+        return "talgo"
+    from ..simulation import resolve_kernel
+    return resolve_kernel(desc, kernel)
+
+
 def _train_system(case, speed, track):
     from ..simulation import NonlinearSystem
-    if not isinstance(case.description, Train):      # a consist: the topology kernel
+    if not isinstance(case.description, Train) or case.kernel == "topology":
+        # a consist, or a Talgo set asked on the topology kernel
         from ..simulation.topology_system import TopologySystem
         return TopologySystem(_topology_model(case.description), track, speed,
                               contact=case.contact, creep_law=case.creep_law)
@@ -309,7 +324,7 @@ def _speeds(speeds):
 def bifurcation_diagram(system, speeds, amplitudes=(0.5e-3, 6e-3), t_end=10.0, *, track=None,
                         contact="table", creep_law=None, window=None, threshold=1e-4,
                         decay_rate=0.05, workers=1, scheduler=None, output_rate=200.0,
-                        progress=False):
+                        progress=False, kernel=None):
     """Limit-cycle amplitude versus speed from a small and a large disturbance.
 
     Parameters
@@ -337,6 +352,9 @@ def bifurcation_diagram(system, speeds, amplitudes=(0.5e-3, 6e-3), t_end=10.0, *
     workers, scheduler :
         Local processes or a Dask scheduler address (:func:`raildyn.studies.executors.
         make_executor`); the cases are independent.
+    kernel : {"talgo", "topology"}, optional
+        Trains only: the nonlinear kernel (:func:`raildyn.simulation.simulate`'s ``kernel``;
+        default "talgo" for a Talgo set, "topology" for a consist).
 
     Returns
     -------
@@ -361,7 +379,8 @@ def bifurcation_diagram(system, speeds, amplitudes=(0.5e-3, 6e-3), t_end=10.0, *
         raise InputError("track", "a rig runs on its rollers; give no track")
     if not isinstance(desc, Rig) and track is not None:
         track = _train_track(desc, track, float(v[-1]), t_end)
-    case = NonlinearCase(desc, track, contact, creep_law, t_end, window, float(output_rate))
+    case = NonlinearCase(desc, track, contact, creep_law, t_end, window, float(output_rate),
+                         _case_kernel(desc, kernel))
     tasks = [(case, float(s), a) for s in v for a in (a_small, a_large)]
     # validate the set-up once here: bad options fail before any worker starts
     if isinstance(desc, Rig):
@@ -385,7 +404,8 @@ def bifurcation_diagram(system, speeds, amplitudes=(0.5e-3, 6e-3), t_end=10.0, *
 
 def ramp_critical_speed(system, v_start, v_end, deceleration=1.0, disturbance=6e-3, *,
                         track=None, contact="table", creep_law=None, settle_time=2.0,
-                        threshold=None, speed_step=1.0, output_rate=200.0, envelope_time=None):
+                        threshold=None, speed_step=1.0, output_rate=200.0, envelope_time=None,
+                        kernel=None):
     """Nonlinear critical speed from a decelerating run after a lateral disturbance.
 
     Parameters
@@ -407,6 +427,8 @@ def ramp_critical_speed(system, v_start, v_end, deceleration=1.0, disturbance=6e
     speed_step : float
         Trains only: the speed falls in steps of this [m/s] (fixed-speed segments restarted
         from the last state; the train kernel runs at constant speed).
+    kernel : {"talgo", "topology"}, optional
+        Trains only, as in :func:`bifurcation_diagram`.
 
     Returns
     -------
@@ -426,6 +448,7 @@ def ramp_critical_speed(system, v_start, v_end, deceleration=1.0, disturbance=6e
         raise InputError("settle_time", f"got {settle_time!r}; expected >= 0 s")
     t_ramp = (v0 - v1) / dec
     env_t = envelope_time
+    kernel = _case_kernel(desc, kernel)
     if isinstance(desc, Rig):
         if track is not None:
             raise InputError("track", "a rig runs on its rollers; give no track")
@@ -433,7 +456,7 @@ def ramp_critical_speed(system, v_start, v_end, deceleration=1.0, disturbance=6e
         t, u, V, status, message = _rig_ramp(case, v0, dec, amp, settle, t_ramp, output_rate)
         method_note = "continuous ramp V(t) = V0 − a t on the rig"
     else:
-        case = NonlinearCase(desc, track, contact, creep_law)
+        case = NonlinearCase(desc, track, contact, creep_law, kernel=kernel)
         t, u, V, status, message = _train_ramp(case, v0, v1, dec, amp, settle, speed_step,
                                                output_rate, track)
         method_note = (f"train kernel at constant speed: fixed-speed segments of "

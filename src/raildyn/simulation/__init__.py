@@ -28,7 +28,8 @@ from .system import CONTACT_MODELS, NonlinearSystem
 
 __all__ = ["simulate", "NonlinearSystem", "Events", "static_equilibrium", "steady_time",
            "curving_equilibrium", "CurvingEquilibrium", "METHODS", "CONTACT_MODELS",
-           "resolve_speed", "Sensor", "default_sensors", "IRREGULAR_ATOL_FACTOR"]
+           "resolve_speed", "Sensor", "default_sensors", "IRREGULAR_ATOL_FACTOR", "KERNELS",
+           "resolve_kernel"]
 
 
 IRREGULAR_ATOL_FACTOR = 10.0
@@ -111,10 +112,42 @@ def _positive(name, value, allow_none=False):
     return float(value)
 
 
+KERNELS = ("talgo", "topology")
+"""The nonlinear kernels :func:`simulate` can run a Talgo set on (``kernel=``)."""
+
+
+def resolve_kernel(train, kernel) -> str:
+    """``kernel`` checked for ``train``: None is "talgo" for a Train, "topology" otherwise."""
+    from .topology_run import is_topology
+    topo = is_topology(train)
+    if kernel is None:
+        return "topology" if topo else "talgo"
+    if kernel not in KERNELS:
+        raise InputError("kernel", f"got {kernel!r}; expected one of {', '.join(KERNELS)}")
+    if topo and kernel != "topology":
+        raise InputError("kernel", f"got {kernel!r}; a consist or topology model runs only on "
+                         "the 'topology' kernel ('talgo' is for a Talgo set, a Train)")
+    return kernel
+
+
+def _simulate_train_on_topology(train, track, *, sensors, **kw):
+    """A Talgo set (``Train``) on the topology kernel: its topology model
+    (:func:`raildyn.model.builders.talgo.assemble_talgo`), after the Talgo path's own check of
+    the curve negotiation; the sensors are the Talgo path's (defaults, names, :class:`Sensor`
+    lists), placed on the carbodies of the topology."""
+    from ..model.builders.talgo import assemble_talgo
+    from .limits import check_curve_negotiation
+    from .sensors import resolve_sensors
+    from .topology_run import simulate_topology, talgo_body_sensors
+    check_curve_negotiation(train, track)                            # before any model is built
+    body_sensors = talgo_body_sensors(train, resolve_sensors(train, sensors))
+    return simulate_topology(assemble_talgo(train), track, sensors=body_sensors, **kw)
+
+
 def simulate(train, track, speed=None, alat=None, t_end=None, *, method="cvode",
              output_rate=100.0, events=None, creep_law=None, contact="table",
              progress=False, rtol=1e-6, atol=None, initial_state=None, irregularities="track",
-             irregularity_fade_in=50.0, sensors=None):
+             irregularity_fade_in=50.0, sensors=None, kernel=None):
     """Simulate a train on a track circuit.
 
     Parameters
@@ -165,6 +198,13 @@ def simulate(train, track, speed=None, alat=None, t_end=None, *, method="cvode",
         Acceleration sensors on the carbodies (:mod:`raildyn.simulation.sensors`); default
         :func:`~raildyn.simulation.sensors.default_sensors` (above each running gear and at
         mid car, 1 m above the floor). ``[]`` records none.
+    kernel : {"talgo", "topology"}, optional
+        Which nonlinear kernel runs a Talgo set (a ``Train``): ``"talgo"`` (the default for
+        now, :mod:`raildyn.simulation.nonlinear`) or ``"topology"`` (the set's topology model,
+        :mod:`raildyn.simulation.topology_run`, with the same checks, its Dataset carrying
+        the Talgo run's coupling displacements and the same default sensors;
+        docs/findings.md "Talgo set on the topology kernel" for how the two differ). Consists
+        and topology models run only on ``"topology"`` (the default for them).
 
     Returns
     -------
@@ -186,6 +226,14 @@ def simulate(train, track, speed=None, alat=None, t_end=None, *, method="cvode",
         raise InputError("output_rate", f"got {output_rate!r} Hz; expected at most 5000 Hz")
     _positive("rtol", rtol)
     from .topology_run import is_topology, simulate_topology
+    kernel = resolve_kernel(train, kernel)
+    if kernel == "topology" and not is_topology(train):
+        return _simulate_train_on_topology(
+            train, track, speed=speed, alat=alat, t_end=t_end, method=method,
+            output_rate=rate, events=events, creep_law=creep_law, contact=contact,
+            progress=progress, rtol=rtol, atol=atol, initial_state=initial_state,
+            irregularities=irregularities, sensors=sensors,
+            irregularity_fade_in=irregularity_fade_in)
     if is_topology(train):
         return simulate_topology(train, track, speed=speed, alat=alat, t_end=t_end,
                                  method=method, output_rate=rate, events=events,

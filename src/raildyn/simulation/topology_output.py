@@ -43,7 +43,8 @@ from ..contact import criteria as safety
 from ..model.sensors import carbodies, resolve_body_sensors
 from ..model.topology import BODY_DOFS
 
-__all__ = ["topology_dataset", "body_states", "body_sensor_accelerations", "DOF_UNITS"]
+__all__ = ["topology_dataset", "body_states", "body_sensor_accelerations", "DOF_UNITS",
+           "add_coupling_outputs"]
 
 DOF_UNITS = {"y": "m", "z": "m", "roll": "rad", "pitch": "rad", "yaw": "rad"}
 AXES = ("lateral", "vertical")
@@ -289,4 +290,50 @@ def topology_dataset(system, run: dict, sensors=None):
     if s.shape[-1]:
         ds["internal_states"] = (("time", "internal"), np.asarray(s, float),
                                  {"units": "m", "long_name": "series-element states"})
+    return ds
+
+
+def add_coupling_outputs(ds, system, run: dict):
+    """``ds`` of a Talgo set's topology run with the Talgo run's coupling variables
+    (:mod:`raildyn.simulation.output`): ``coupling_lateral_displacement`` and
+    ``coupling_vertical_displacement`` (time, coupling) [m], coupling E_j relative to the
+    track under it.
+
+    The set's coordinates y_j, z_j are coupling E_j's displacements written in the frame of
+    its car (:func:`raildyn.model.builders.talgo.talgo_topology`: car j's rear, the last car's
+    front), the frame at the car's centre s_c (module docstring of
+    :mod:`raildyn.simulation.topology_kernel`). In the frame at the coupling's own station
+    s_j the track centre line lies Y = ∫_{s_c}^{s_j} (αz(s) − αz(s_c)) ds to the side of the
+    car frame's (½ κ (s_j − s_c)² on an arc; Simpson's rule, exact on arcs and clothoids), so
+    y_j(track) = y_j − Y; the cant terms cancel for a point on the articulation line (the
+    frames roll about the track centre line, the car's reference height is the articulation
+    line's depth below its centre of mass); z_j is unchanged (no vertical curvature).
+    """
+    from ..track.alignment import angles_by_distance
+    names = list(system.model.coordinate_names)
+    topo = system.reduction.topology
+    ys = [i for i, nm in enumerate(names) if nm.startswith("y") and nm[1:].isdigit()]
+    zs = [i for i, nm in enumerate(names) if nm.startswith("z") and nm[1:].isdigit()]
+    n = len(ys)
+    t = np.asarray(run["t"], float)
+    q, _, _ = system.unpack(np.asarray(run["x"], float))
+    cars = carbodies(topo)
+    gears = [bb for bb in topo.bodies if bb.kind == "rodal"]
+    V = system.speed
+    ka = system.alignment.kernel_arrays()
+    yy = np.array(q[:, ys], float, copy=True)
+    for j in range(n):
+        car = cars[min(j, n - 2)]
+        s_c = system.rear_position + car.x + V * t
+        s_j = system.rear_position + gears[j].x + V * t
+        s_m = 0.5 * (s_c + s_j)
+        ang = angles_by_distance(np.concatenate([s_c, s_m, s_j]), *ka)[2].reshape(3, -1)
+        yy[:, j] -= (s_j - s_c) / 6.0 * (4.0 * (ang[1] - ang[0]) + (ang[2] - ang[0]))
+    ds = ds.assign_coords(coupling=("coupling", np.arange(1, n + 1)))
+    ds["coupling_lateral_displacement"] = (("time", "coupling"), yy, {
+        "units": "m", "long_name": "lateral displacement y of coupling E_j relative to the "
+        "track under it"})
+    ds["coupling_vertical_displacement"] = (("time", "coupling"), np.asarray(q[:, zs], float),
+                                            {"units": "m", "long_name": "vertical "
+                                             "displacement z of coupling E_j"})
     return ds

@@ -19,7 +19,8 @@ import numpy as np
 
 from ..errors import InputError
 
-__all__ = ["topology_model", "lateral_shift", "simulate_topology", "is_topology"]
+__all__ = ["topology_model", "lateral_shift", "simulate_topology", "is_topology",
+           "talgo_body_sensors"]
 
 
 def is_topology(description) -> bool:
@@ -30,10 +31,15 @@ def is_topology(description) -> bool:
 
 
 def topology_model(description):
-    """The linear :class:`~raildyn.model.linear_model.Model` of a consist (assembled), or the
-    model itself when it already carries its reduction."""
+    """The linear :class:`~raildyn.model.linear_model.Model` of a consist or of a Talgo set
+    (a ``Train``: its topology builder, :func:`raildyn.model.builders.talgo.assemble_talgo`),
+    assembled, or the model itself when it already carries its reduction."""
     if getattr(description, "reduction", None) is not None:
         return description
+    from ..spec.train import Train
+    if isinstance(description, Train):
+        from ..model.builders.talgo import assemble_talgo
+        return assemble_talgo(description)
     from ..model.builders.consist import assemble_consist
     return assemble_consist(description)
 
@@ -48,6 +54,27 @@ def lateral_shift(system, x, amplitude: float) -> np.ndarray:
     dq = np.linalg.lstsq(T, np.full(len(rows), float(amplitude)), rcond=None)[0]
     q, v, s = system.unpack(np.asarray(x, float))
     return system.pack(q + dq, v, s)
+
+
+def talgo_body_sensors(train, sensors) -> list:
+    """A Talgo run's carbody sensors (:class:`raildyn.model.sensors.Sensor`: car, position
+    from the car's rear coupling, height above the articulation line, lateral offset) as
+    :class:`~raildyn.model.sensors.BodySensor` on the carbodies of the set's topology
+    (``car k``, from its centre of mass: x = position − length/2, z = height − cg_height, the
+    articulation line at −cg_height; :func:`raildyn.model.builders.talgo.talgo_topology`).
+    A running-gear frame sensor has no topology counterpart yet: refused."""
+    from ..model.sensors import BodySensor, Sensor
+    out = []
+    for i, s in enumerate(sensors):
+        if not isinstance(s, Sensor):
+            raise InputError(f"sensors[{i}]", f"{getattr(s, 'name', s)!r} is a "
+                             f"{type(s).__name__}; on kernel='topology' a Talgo set records "
+                             "only carbody sensors (running-gear frame sensors: "
+                             "kernel='talgo')")
+        car = train.cars[s.car - 1]
+        out.append(BodySensor(s.name, f"car {s.car}", float(s.position) - 0.5 * car.length,
+                              float(s.lateral), float(s.height) - car.cg_height))
+    return out
 
 
 def simulate_topology(description, track, *, speed, alat, t_end, method, output_rate, events,
@@ -120,6 +147,10 @@ def simulate_topology(description, track, *, speed, alat, t_end, method, output_
     run = integrate(system, x0, t_end, method=method, output_rate=output_rate, events=ev,
                     rtol=rtol, atol=atol, progress=progress)
     ds = topology_dataset(system, run, sensors)
+    from ..spec.train import Train
+    if isinstance(desc, Train):     # a Talgo set: its Dataset's coupling displacements
+        from .topology_output import add_coupling_outputs
+        ds = add_coupling_outputs(ds, system, run)
     from .excitation import add_rail_positions
     ds = add_rail_positions(ds, system, run)
     ds.attrs["method"] = method
