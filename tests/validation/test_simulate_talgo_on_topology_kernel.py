@@ -34,20 +34,21 @@ def both(track, **kw):
 
 
 def test_straight_irregular_track_agrees_with_the_talgo_kernel():
-    """3 s at 25 m/s over the B176-high track of examples/straight_irregular_b176_high.toml
-    (faded in over 10 m, so that 2.5 s run over the full irregularities). Same right-hand
+    """5 s at 25 m/s over the B176-high track of examples/straight_irregular_b176_high.toml
+    (faded in over 10 m, so that 4.5 s run over the full irregularities). Same right-hand
     side, so the runs differ by the integration only; at tight tolerances (rtol 1e-8, atol
     1e-8 m / 1e-6 m/s) by: the running gears relative to their rails and the couplings within
     2 µm of peaks of ≈ 5 and 10 mm (measured 0.3 µm), Y/Q within 1e-3 (measured 1.2e-4), ΣY
     within 60 N of a 4.2 kN peak (measured 12 N) at every instant, every carbody sensor's
-    r.m.s. within 0.2 %; the rails under the running gears are the same. (At the default
+    r.m.s. within 0.2 %, the assessment's mean comfort N_MV (from the carbody sensors) within
+    0.5 % at the same sensor; the rails under the running gears are the same. (At the default
     tolerances for irregular track the two kernels' ΣY differ by up to 0.55 kN at an
     instant: each kernel's own ΣY moves by as much between the default and these
     tolerances, docs/findings.md "Talgo set on the topology kernel".)"""
     track = load_track(EXAMPLES / "straight_irregular_b176_high.toml")
     n = NonlinearSystem(train(restrained=True), track, 25.0).n_states // 2
     atol = np.r_[np.full(n, 1e-8), np.full(n, 1e-6)]       # positions [m, rad], velocities
-    a, b = both(track, speed=25.0, t_end=3.0, output_rate=200.0, irregularity_fade_in=10.0,
+    a, b = both(track, speed=25.0, t_end=5.0, output_rate=200.0, irregularity_fade_in=10.0,
                 rtol=1e-8, atol=atol)
     assert b.attrs["kernel"] == "topology"
     np.testing.assert_array_equal(a["sensor"].values, b["sensor"].values)
@@ -64,6 +65,16 @@ def test_straight_irregular_track_agrees_with_the_talgo_kernel():
     rb = np.sqrt((b["sensor_acceleration"].values ** 2).mean(0))
     assert ra.min() > 0.02                                   # m/s², a real response
     np.testing.assert_allclose(rb, ra, rtol=2e-3)
+    # the assessment reads the same carbody sensors from both Datasets (a topology run names
+    # the sensors' bodies, a Talgo run their kind)
+    import raildyn
+    from raildyn.assessment import assess_dataset
+    tr = train(restrained=True)
+    loads = raildyn.assemble(tr).axle_loads
+    masses = np.array([g.mass for g in tr.running_gears])
+    qa, qb = assess_dataset(a, loads, masses), assess_dataset(b, loads, masses)
+    assert qa["N_MV"]["where"] == qb["N_MV"]["where"]
+    assert qb["N_MV"]["value"] == pytest.approx(qa["N_MV"]["value"], rel=5e-3)
 
 
 def test_quasi_static_values_in_the_R1500_arc_agree_with_the_talgo_kernel():

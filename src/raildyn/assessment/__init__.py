@@ -39,7 +39,13 @@ def _carbody_signals(ds) -> tuple[np.ndarray, np.ndarray, list[str]]:
     if "sensor_acceleration" in ds:
         acc = ds["sensor_acceleration"]
         if "sensor_body" in acc.coords:            # carbody sensors only (not the frames')
-            acc = acc.isel(sensor=np.flatnonzero(acc["sensor_body"].values == "car"))
+            on = acc["sensor_body"].values
+            if "body_kind" in ds.coords:           # a topology run: the sensors' body names
+                kind = dict(zip(ds["body"].values, ds["body_kind"].values))
+                keep = [kind.get(b) == "car" for b in on]
+            else:                                  # a Talgo run: "car" or "running gear"
+                keep = on == "car"
+            acc = acc.isel(sensor=np.flatnonzero(keep))
         axes = [str(a) for a in acc["axis"].values]
         lat = acc.isel(axis=axes.index("lateral")).values
         ver = acc.isel(axis=axes.index("vertical")).values
