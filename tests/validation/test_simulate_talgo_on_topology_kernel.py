@@ -118,3 +118,30 @@ def test_kernel_is_checked():
         simulate(tr, straight(), speed=30.0, t_end=0.1, kernel="exudyn")
     with pytest.raises(InputError, match="kernel"):
         simulate(raildyn.assemble(tr), straight(), speed=30.0, t_end=0.1, kernel="talgo")
+
+
+def test_nonlinear_critical_speed_on_the_topology_kernel():
+    """The bifurcation diagram of the restrained 5-car set on straight track (tests/
+    validation/test_nonlinear_critical_speed.py::test_train_bifurcation_brackets_the_linear_
+    critical_speed) run with kernel="topology" at 75 m/s: the large (4 mm) disturbance keeps
+    the limit cycle the Talgo kernel gives, 0.172 mm (measured on the topology kernel 0.171
+    mm; docs/findings.md "Talgo set on the topology kernel"), within 3 %; the small one
+    (0.5 mm) decays to 0.041 mm on both. A rig takes no kernel."""
+    from raildyn.nonlinear_stability import bifurcation_diagram, run_case
+    from raildyn.nonlinear_stability.methods import NonlinearCase, _train_system
+    from raildyn.simulation.topology_system import TopologySystem
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "unit"))
+    from test_nonlinear_model import restrained_train
+    # the diagram's case at 75 m/s (its window t_end/4), run as its workers do
+    case = NonlinearCase(restrained_train(), t_end=12.0, window=3.0, output_rate=100.0,
+                         kernel="topology")
+    assert isinstance(_train_system(case, 75.0, straight()), TopologySystem)
+    small, large = (run_case((case, 75.0, a)) for a in (0.5e-3, 4e-3))
+    assert small["status"] == large["status"] == "completed"
+    assert large["amplitude"] == pytest.approx(0.172e-3, rel=0.03)
+    assert abs(large["growth_rate"]) < 0.05                  # sustained
+    assert small["amplitude"] < 0.5e-4                       # decayed (0.041 mm)
+    import raildyn
+    with pytest.raises(InputError, match="kernel"):
+        bifurcation_diagram(raildyn.load(EXAMPLES / "wheelset_rig.toml"), [50.0, 60.0],
+                            kernel="topology")
