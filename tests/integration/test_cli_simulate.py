@@ -71,3 +71,21 @@ def test_run_option_errors_name_the_cli_option(capsys):
     assert rc == 2
     err = capsys.readouterr().err.strip()
     assert "--t-end" in err and "t_end" not in err.replace("--t-end", "") and "\n" not in err
+
+
+def test_kernel_option(capsys, tmp_path):
+    """``--kernel topology`` runs a Talgo set on the topology kernel (the Dataset says so); a
+    bad kernel is a one-line error naming --kernel."""
+    rc = main(["simulate", str(EX / "talgo_like_5.toml"), "--track", str(EX / "curve_R1500.toml"),
+               "--speed", "40", "--t-end", "0.5", "--kernel", "topology", "--out",
+               str(tmp_path), "--json"])
+    assert rc == 0
+    assert json.loads(capsys.readouterr().out)["status"] == "completed"
+    sim = Simulation.from_netcdf(tmp_path / "simulation.nc")
+    assert sim.dataset.attrs["kernel"] == "topology"
+    assert "coupling_lateral_displacement" in sim.dataset
+    rc = main(["simulate", str(EX / "talgo_like_5.toml"), "--track", str(EX / "curve_R1500.toml"),
+               "--speed", "40", "--kernel", "bogus", "--json"])
+    assert rc == 2
+    err = capsys.readouterr().err.strip()
+    assert "--kernel" in err and "bogus" in err and "\n" not in err

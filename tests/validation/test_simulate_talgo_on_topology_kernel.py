@@ -50,7 +50,7 @@ def test_straight_irregular_track_agrees_with_the_talgo_kernel():
     atol = np.r_[np.full(n, 1e-8), np.full(n, 1e-6)]       # positions [m, rad], velocities
     a, b = both(track, speed=25.0, t_end=5.0, output_rate=200.0, irregularity_fade_in=10.0,
                 rtol=1e-8, atol=atol)
-    assert b.attrs["kernel"] == "topology"
+    assert (a.attrs["kernel"], b.attrs["kernel"]) == ("talgo", "topology")
     np.testing.assert_array_equal(a["sensor"].values, b["sensor"].values)
     np.testing.assert_allclose(a["rail_position"].values, b["rail_position"].values,
                                rtol=0, atol=1e-12)

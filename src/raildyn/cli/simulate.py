@@ -27,6 +27,9 @@ def register(sub) -> None:
     p.add_argument("--creep-law", default=None,
                    help="creep law name (default: the train's [nonlinear] creep_law)")
     p.add_argument("--contact", default="table", help="table (profiles) or joly (linear)")
+    p.add_argument("--kernel", default=None,
+                   help="nonlinear kernel of a Talgo set: talgo (default) or topology; a "
+                        "consist runs on topology only")
     p.add_argument("--out", help="folder for simulation.nc, the PNG figures and the "
                                   "circuit plot track.png")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
@@ -40,7 +43,8 @@ def register(sub) -> None:
 
 
 _OPTIONS = {"speed": "--speed", "alat": "--alat", "t_end": "--t-end", "method": "--method",
-            "output_rate": "--output-rate", "creep_law": "--creep-law", "contact": "--contact"}
+            "output_rate": "--output-rate", "creep_law": "--creep-law", "contact": "--contact",
+            "kernel": "--kernel"}
 """API argument → CLI option, so that errors name what the user typed."""
 
 
@@ -50,7 +54,7 @@ def run(args) -> int:
     try:
         sim = simulate(train, track, speed=args.speed, alat=args.alat, t_end=args.t_end,
                        method=args.method, output_rate=args.output_rate,
-                       creep_law=args.creep_law, contact=args.contact,
+                       creep_law=args.creep_law, contact=args.contact, kernel=args.kernel,
                        events={"prudhomme": args.stop_prudhomme,
                                "delta_q_limit": args.stop_delta_q},
                        progress=not (args.quiet or args.json) and sys.stderr.isatty())

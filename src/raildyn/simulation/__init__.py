@@ -294,6 +294,7 @@ def simulate(train, track, speed=None, alat=None, t_end=None, *, method="cvode",
     from .sensors import add_sensor_outputs
     ds = add_sensor_outputs(ds, system, run, sensors)
     ds = add_rail_positions(ds, system, run)
+    ds.attrs["kernel"] = "talgo"
     ds.attrs["method"] = method
     ds.attrs["integrator_backend"] = run["backend"]
     # CVODE's counters (steps, right-hand sides, Jacobians, failures) when the direct backend ran
