@@ -145,3 +145,21 @@ def test_nonlinear_critical_speed_on_the_topology_kernel():
     with pytest.raises(InputError, match="kernel"):
         bifurcation_diagram(raildyn.load(EXAMPLES / "wheelset_rig.toml"), [50.0, 60.0],
                             kernel="topology")
+
+
+def test_initial_displacement_is_the_talgo_paths():
+    """``[perturbation] kind = "initial_displacement"`` (3 mm) starts both kernels from the
+    same state: every coupling and running gear moved by 3 mm, the cars not rolled (the
+    topology path's generic least-squares shift would roll them by up to 1.3 mrad), to 1e-9 m
+    and 1e-9 rad at t = 0; and after 1 s at 40 m/s the motion is the same within 5 µm."""
+    from raildyn.track.spec import parse_track
+    track = parse_track({"name": "straight", "gauge": 1.435, "contact_distance": 1.5,
+                         "friction": 0.3, "rails": {"profile": "UIC60", "inclination": "1/40"},
+                         "segments": [{"type": "straight", "length": 500.0}],
+                         "perturbation": {"kind": "initial_displacement", "amplitude": 0.003}})
+    a, b = both(track, speed=40.0, t_end=1.0, output_rate=100.0)
+    for var in ("coupling_lateral_displacement", "rodal_lateral_displacement", "car_roll"):
+        np.testing.assert_allclose(b[var].values[0], a[var].values[0], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(a["rodal_lateral_displacement"].values[0], 0.003, atol=1e-9)
+    for var in ("coupling_lateral_displacement", "rodal_lateral_displacement_to_rail"):
+        assert np.max(np.abs(a[var].values - b[var].values)) < 5e-6, var

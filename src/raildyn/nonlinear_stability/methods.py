@@ -173,9 +173,9 @@ def _train_system(case, speed, track):
 def _train_initial(system, amplitude):
     from ..simulation import static_equilibrium
     x0 = static_equilibrium(system, 0.0)
-    if not hasattr(system, "coords"):      # a consist: every body moved by ``amplitude``
-        from ..simulation.topology_run import lateral_shift
-        return lateral_shift(system, x0, amplitude)
+    if not hasattr(system, "coords"):      # the topology kernel: a consist, every body moved
+        from ..simulation.topology_run import initial_shift    # (a Talgo set: as below)
+        return initial_shift(system, x0, amplitude)
     q, v, s = system.unpack(x0)
     q = q.copy()
     c = system.coords

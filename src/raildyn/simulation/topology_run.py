@@ -19,8 +19,8 @@ import numpy as np
 
 from ..errors import InputError
 
-__all__ = ["topology_model", "lateral_shift", "simulate_topology", "is_topology",
-           "talgo_body_sensors"]
+__all__ = ["topology_model", "lateral_shift", "initial_shift", "simulate_topology",
+           "is_topology", "talgo_body_sensors"]
 
 
 def is_topology(description) -> bool:
@@ -46,14 +46,35 @@ def topology_model(description):
 
 def lateral_shift(system, x, amplitude: float) -> np.ndarray:
     """``x`` with every body moved laterally by ``amplitude`` [m]: the coordinates δq that
-    give δy = amplitude on every body's y (least squares over the reduction's T; exact for a
-    rigid lateral translation, which every topology admits)."""
+    give δy = amplitude on every body's y (least squares over the reduction's T). Where the
+    body y rows do not fix every coordinate (a Talgo set: a carbody's y is that of its
+    couplings less h φ) this is the minimum-norm δq, which may also roll bodies; a Talgo set
+    takes :func:`initial_shift`'s rigid translation instead."""
     red = system.reduction
     rows = [i for (b, d), i in red.index.items() if d == "y"]
     T = red.T[rows].toarray()
     dq = np.linalg.lstsq(T, np.full(len(rows), float(amplitude)), rcond=None)[0]
     q, v, s = system.unpack(np.asarray(x, float))
     return system.pack(q + dq, v, s)
+
+
+def initial_shift(system, x, amplitude: float) -> np.ndarray:
+    """The lateral disturbance of a run's start (``[perturbation] kind =
+    "initial_displacement"``, the nonlinear critical speed's disturbance): for a Talgo set
+    (its model's description a ``Train``) the Talgo path's, every coupling y_j and running
+    gear u_j moved by ``amplitude`` [m] — the rigid lateral translation, cars not rolled;
+    else :func:`lateral_shift`. (:func:`lateral_shift`'s least squares is underdetermined on
+    a Talgo set — 11 body y rows for 23 coordinates — and its minimum-norm answer rolls the
+    cars by up to 1.3 mrad per 3 mm besides moving them.)"""
+    from ..spec.train import Train
+    if not isinstance(getattr(system.model, "description", None), Train):
+        return lateral_shift(system, x, amplitude)
+    names = list(system.model.coordinate_names)
+    cols = [i for i, nm in enumerate(names) if nm[:1] in ("y", "u") and nm[1:].isdigit()]
+    q, v, s = system.unpack(np.asarray(x, float))
+    q = np.array(q, float, copy=True)
+    q[cols] += float(amplitude)
+    return system.pack(q, v, s)
 
 
 def talgo_body_sensors(train, sensors) -> list:
@@ -134,7 +155,7 @@ def simulate_topology(description, track, *, speed, alat, t_end, method, output_
         x0 = static_equilibrium(system, 0.0)
         pert = track.perturbation
         if pert is not None and pert.kind == "initial_displacement":
-            x0 = lateral_shift(system, x0, pert.amplitude)
+            x0 = initial_shift(system, x0, pert.amplitude)
     else:
         x0 = np.asarray(initial_state, float)
         if x0.shape != (system.n_states,):
