@@ -124,7 +124,7 @@ def test_nonlinear_critical_speed_on_the_topology_kernel():
     """The bifurcation diagram of the restrained 5-car set on straight track (tests/
     validation/test_nonlinear_critical_speed.py::test_train_bifurcation_brackets_the_linear_
     critical_speed) run with kernel="topology" at 75 m/s: the large (4 mm) disturbance keeps
-    the limit cycle the Talgo kernel gives, 0.172 mm (measured on the topology kernel 0.171
+    the limit cycle the Talgo kernel gives, 0.172 mm (measured on the topology kernel 0.172
     mm; docs/findings.md "Talgo set on the topology kernel"), within 3 %; the small one
     (0.5 mm) decays to 0.041 mm on both. A rig takes no kernel."""
     from raildyn.nonlinear_stability import bifurcation_diagram, run_case
