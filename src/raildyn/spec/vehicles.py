@@ -119,8 +119,27 @@ def _damper(doc: str, extra: dict) -> Table:
                          **_pos),
         "series_stiffness": Field("float", "N/m", "k_s of the damper's mounts in series "
                                   "(0: a plain viscous damper)", **_nonneg),
+        **_DAMPER_CURVE,
         **extra,
     }, doc=doc, required=False)
+
+
+# The nonlinear model's damper characteristic (the linear model takes the slope ``damping``);
+# either a blow-off or a force–velocity curve, both on a damper with series stiffness
+# (``series_damper``: the kernel integrates the stroke from the force).
+_DAMPER_CURVE = {
+    "blow_off_force": Field("float", "N", "force of one damper above which its relief valve "
+                            "opens (0: no blow-off; nonlinear model; needs series_stiffness)",
+                            **_nonneg),
+    "blow_off_damping": Field("float", "N*s/m", "slope of one damper beyond the blow-off "
+                              "force", **_nonneg),
+    "velocities": Field("floats", "m/s", "force–velocity curve of one damper (nonlinear "
+                        "model): velocities from 0, increasing strictly (empty: the slope "
+                        "damping, or the blow-off)", minimum=0.0, default=()),
+    "forces": Field("floats", "N", "the curve's forces from 0, increasing strictly; the first "
+                    "segment's slope is damping (the linear model's)", minimum=0.0,
+                    default=()),
+}
 
 
 SECONDARY = Table({
@@ -298,6 +317,10 @@ class Damper:
     series_stiffness: float
     height: float
     semi_spacing: float = 0.0
+    blow_off_force: float = 0.0
+    blow_off_damping: float = 0.0
+    velocities: tuple[float, ...] = ()
+    forces: tuple[float, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -477,11 +500,41 @@ def _ref(d: Mapping, key: str, table: Mapping | None, path: str, table_name: str
     return name
 
 
-def _damper_of(d, default_height=0.0) -> Damper | None:
+def _damper_of(d, path: str, default_height=0.0) -> Damper | None:
+    """The validated damper table at ``path``: its blow-off or force–velocity curve checked
+    against its slope and series stiffness (errors name the field)."""
     if d is None:
         return None
+    v, f = tuple(d.get("velocities", ())), tuple(d.get("forces", ()))
+    if v or f:
+        from ..model.laws import check_damper_curve, damper_curve_slope
+        if not v or not f:
+            raise InputError(f"{path}.{'velocities' if not v else 'forces'}", "a "
+                             "force–velocity curve needs both velocities and forces")
+        va, fa = check_damper_curve(v, f, path)
+        if any(b <= a for a, b in zip(fa, fa[1:])):
+            raise InputError(f"{path}.forces", f"got {list(f)}; the nonlinear model integrates "
+                             "the damper's stroke from its force, so the forces must increase "
+                             "strictly")
+        slope = damper_curve_slope(va, fa)
+        if abs(slope - d["damping"]) > 1e-9 * slope:
+            raise InputError(f"{path}.damping", f"got {d['damping']:g} N*s/m; the curve's first "
+                             f"segment has slope {slope:g} N*s/m: give damping as that slope "
+                             "(the linear model's)")
+        if d["blow_off_force"] > 0.0:
+            raise InputError(f"{path}.blow_off_force", "give either a blow-off or a "
+                             "force–velocity curve, not both")
+    if d["blow_off_force"] > 0.0 and d["blow_off_damping"] <= 0.0:
+        raise InputError(f"{path}.blow_off_damping", "got 0; a blow-off needs the slope "
+                         "beyond it (> 0 N*s/m): the nonlinear model reads the stroke rate "
+                         "from the force")
+    if (v or d["blow_off_force"] > 0.0) and d["series_stiffness"] <= 0.0:
+        raise InputError(f"{path}.series_stiffness", "got 0; a damper with a blow-off or a "
+                         "force–velocity curve needs its series stiffness (> 0 N/m): the "
+                         "nonlinear model integrates its stroke")
     return Damper(d["damping"], d["series_stiffness"], d.get("height", default_height),
-                  d.get("semi_spacing", 0.0))
+                  d.get("semi_spacing", 0.0), d["blow_off_force"], d["blow_off_damping"],
+                  tuple(float(x) for x in v), tuple(float(x) for x in f))
 
 
 def _parse_consist(raw: Mapping[str, Any], source: str | None) -> Consist:
@@ -548,8 +601,9 @@ def _parse_consist(raw: Mapping[str, Any], source: str | None) -> Consist:
             name=n, **{k: s[k] for k in ("kx", "ky", "kz", "cx", "cy", "cz", "semi_spacing",
                                          "height", "longitudinal_semi_spacing",
                                          "longitudinal_height", "lateral_height")},
-            lateral_damper=_damper_of(s["lateral_damper"]),
-            yaw_dampers=_damper_of(s["yaw_dampers"]),
+            lateral_damper=_damper_of(s["lateral_damper"],
+                                      f"secondary_types.{n}.lateral_damper"),
+            yaw_dampers=_damper_of(s["yaw_dampers"], f"secondary_types.{n}.yaw_dampers"),
             anti_roll_bar=s["anti_roll_bar"]["k_roll"] if s["anti_roll_bar"] else None,
             bump_stop=dict(s["bump_stop"]) if s["bump_stop"] else None)
     bodies = {n: CarbodyType(name=n, **c) for n, c in (d["carbody_types"] or {}).items()}

@@ -186,8 +186,7 @@ def secondary_connections(car: BodyDraft, frame: BodyDraft, sec, station: int,
     if ld is not None:
         if ld.series_stiffness > 0.0:
             link("lateral damper", "series_damper", 0.0, ld.height,
-                 dict(axis="y", series_stiffness=scale * ld.series_stiffness,
-                      damping=scale * ld.damping))
+                 _series_params("y", ld, scale))
         else:
             link("lateral damper", "spring_damper", 0.0, ld.height,
                  dict(kx=0.0, ky=0.0, kz=0.0, cx=0.0, cy=scale * ld.damping, cz=0.0))
@@ -196,8 +195,7 @@ def secondary_connections(car: BodyDraft, frame: BodyDraft, sec, station: int,
         for side, y in (("left", yd.semi_spacing), ("right", -yd.semi_spacing)):
             if yd.series_stiffness > 0.0:
                 link(f"yaw damper {side}", "series_damper", y, yd.height,
-                     dict(axis="x", series_stiffness=scale * yd.series_stiffness,
-                          damping=scale * yd.damping))
+                     _series_params("x", yd, scale))
             else:
                 link(f"yaw damper {side}", "spring_damper", y, yd.height,
                      dict(kx=0.0, ky=0.0, kz=0.0, cx=scale * yd.damping, cy=0.0, cz=0.0))
@@ -208,6 +206,18 @@ def secondary_connections(car: BodyDraft, frame: BodyDraft, sec, station: int,
     if bs is not None:
         link("bump stop", "bump_stop", 0.0, bs["height"],
              dict(axis="y", clearance=bs["clearance"], stiffness=scale * bs["stiffness"]))
+    return out
+
+
+def _series_params(axis: str, damper, scale: float) -> dict:
+    """``series_damper`` parameters of a consist's damper (``spec.vehicles.Damper``), its
+    forces shared by ``scale`` (a Jakobs bogie's half to each carbody)."""
+    out = dict(axis=axis, series_stiffness=scale * damper.series_stiffness,
+               damping=scale * damper.damping, blow_off_force=scale * damper.blow_off_force,
+               blow_off_damping=scale * damper.blow_off_damping)
+    if damper.velocities:
+        out.update(velocities=damper.velocities,
+                   forces=tuple(scale * f for f in damper.forces))
     return out
 
 
