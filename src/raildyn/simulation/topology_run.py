@@ -46,14 +46,22 @@ def topology_model(description):
 
 def lateral_shift(system, x, amplitude: float) -> np.ndarray:
     """``x`` with every body moved laterally by ``amplitude`` [m]: the coordinates δq that
-    give δy = amplitude on every body's y (least squares over the reduction's T). Where the
-    body y rows do not fix every coordinate (a Talgo set: a carbody's y is that of its
-    couplings less h φ) this is the minimum-norm δq, which may also roll bodies; a Talgo set
-    takes :func:`initial_shift`'s rigid translation instead."""
+    give δy = amplitude on every body's y exactly and, among those, the least motion of every
+    other body degree of freedom (least squares of T_o δq over the null space of T_y, T_y and
+    T_o the reduction's y and other rows). Where the y rows do not fix every coordinate (a
+    Talgo set: a carbody's y is that of its couplings less h φ; a consist with one) a
+    minimum-norm δq would roll bodies (0.4 mrad per mm on the power-head set); this one leaves
+    only the rotations the constraints impose. A Talgo set takes :func:`initial_shift`'s
+    rigid translation instead."""
+    import scipy.linalg
     red = system.reduction
-    rows = [i for (b, d), i in red.index.items() if d == "y"]
-    T = red.T[rows].toarray()
-    dq = np.linalg.lstsq(T, np.full(len(rows), float(amplitude)), rcond=None)[0]
+    is_y = np.array([d == "y" for (b, d), i in sorted(red.index.items(), key=lambda kv: kv[1])])
+    T = red.T.toarray()
+    T_y, T_o = T[is_y], T[~is_y]
+    dq = np.linalg.lstsq(T_y, np.full(int(is_y.sum()), float(amplitude)), rcond=None)[0]
+    null = scipy.linalg.null_space(T_y)
+    if null.size and T_o.size:
+        dq = dq - null @ np.linalg.lstsq(T_o @ null, T_o @ dq, rcond=None)[0]
     q, v, s = system.unpack(np.asarray(x, float))
     return system.pack(q + dq, v, s)
 
@@ -63,9 +71,8 @@ def initial_shift(system, x, amplitude: float) -> np.ndarray:
     "initial_displacement"``, the nonlinear critical speed's disturbance): for a Talgo set
     (its model's description a ``Train``) the Talgo path's, every coupling y_j and running
     gear u_j moved by ``amplitude`` [m] — the rigid lateral translation, cars not rolled;
-    else :func:`lateral_shift`. (:func:`lateral_shift`'s least squares is underdetermined on
-    a Talgo set — 11 body y rows for 23 coordinates — and its minimum-norm answer rolls the
-    cars by up to 1.3 mrad per 3 mm besides moving them.)"""
+    else :func:`lateral_shift` (the same translation where the topology admits it: the cars'
+    y moved, their roll and yaw not)."""
     from ..spec.train import Train
     if not isinstance(getattr(system.model, "description", None), Train):
         return lateral_shift(system, x, amplitude)
