@@ -20,7 +20,8 @@ import numpy as np
 from ..errors import InputError
 from ..threads import on_single_blas_thread
 
-__all__ = ["topology_model", "lateral_shift", "simulate_topology", "is_topology"]
+__all__ = ["topology_model", "lateral_shift", "initial_shift", "simulate_topology",
+           "is_topology", "talgo_body_sensors"]
 
 
 def is_topology(description) -> bool:
@@ -31,24 +32,78 @@ def is_topology(description) -> bool:
 
 
 def topology_model(description):
-    """The linear :class:`~raildyn.model.linear_model.Model` of a consist (assembled), or the
-    model itself when it already carries its reduction."""
+    """The linear :class:`~raildyn.model.linear_model.Model` of a consist or of a Talgo set
+    (a ``Train``: its topology builder, :func:`raildyn.model.builders.talgo.assemble_talgo`),
+    assembled, or the model itself when it already carries its reduction."""
     if getattr(description, "reduction", None) is not None:
         return description
+    from ..spec.train import Train
+    if isinstance(description, Train):
+        from ..model.builders.talgo import assemble_talgo
+        return assemble_talgo(description)
     from ..model.builders.consist import assemble_consist
     return assemble_consist(description)
 
 
 def lateral_shift(system, x, amplitude: float) -> np.ndarray:
     """``x`` with every body moved laterally by ``amplitude`` [m]: the coordinates δq that
-    give δy = amplitude on every body's y (least squares over the reduction's T; exact for a
-    rigid lateral translation, which every topology admits)."""
+    give δy = amplitude on every body's y exactly and, among those, the least motion of every
+    other body degree of freedom (least squares of T_o δq over the null space of T_y, T_y and
+    T_o the reduction's y and other rows). Where the y rows do not fix every coordinate (a
+    Talgo set: a carbody's y is that of its couplings less h φ; a consist with one) a
+    minimum-norm δq would roll bodies (0.4 mrad per mm on the power-head set); this one leaves
+    only the rotations the constraints impose. A Talgo set takes :func:`initial_shift`'s
+    rigid translation instead."""
+    import scipy.linalg
     red = system.reduction
-    rows = [i for (b, d), i in red.index.items() if d == "y"]
-    T = red.T[rows].toarray()
-    dq = np.linalg.lstsq(T, np.full(len(rows), float(amplitude)), rcond=None)[0]
+    is_y = np.array([d == "y" for (b, d), i in sorted(red.index.items(), key=lambda kv: kv[1])])
+    T = red.T.toarray()
+    T_y, T_o = T[is_y], T[~is_y]
+    dq = np.linalg.lstsq(T_y, np.full(int(is_y.sum()), float(amplitude)), rcond=None)[0]
+    null = scipy.linalg.null_space(T_y)
+    if null.size and T_o.size:
+        dq = dq - null @ np.linalg.lstsq(T_o @ null, T_o @ dq, rcond=None)[0]
     q, v, s = system.unpack(np.asarray(x, float))
     return system.pack(q + dq, v, s)
+
+
+def initial_shift(system, x, amplitude: float) -> np.ndarray:
+    """The lateral disturbance of a run's start (``[perturbation] kind =
+    "initial_displacement"``, the nonlinear critical speed's disturbance): for a Talgo set
+    (its model's description a ``Train``) the Talgo path's, every coupling y_j and running
+    gear u_j moved by ``amplitude`` [m] — the rigid lateral translation, cars not rolled;
+    else :func:`lateral_shift` (the same translation where the topology admits it: the cars'
+    y moved, their roll and yaw not)."""
+    from ..spec.train import Train
+    if not isinstance(getattr(system.model, "description", None), Train):
+        return lateral_shift(system, x, amplitude)
+    names = list(system.model.coordinate_names)
+    cols = [i for i, nm in enumerate(names) if nm[:1] in ("y", "u") and nm[1:].isdigit()]
+    q, v, s = system.unpack(np.asarray(x, float))
+    q = np.array(q, float, copy=True)
+    q[cols] += float(amplitude)
+    return system.pack(q, v, s)
+
+
+def talgo_body_sensors(train, sensors) -> list:
+    """A Talgo run's carbody sensors (:class:`raildyn.model.sensors.Sensor`: car, position
+    from the car's rear coupling, height above the articulation line, lateral offset) as
+    :class:`~raildyn.model.sensors.BodySensor` on the carbodies of the set's topology
+    (``car k``, from its centre of mass: x = position − length/2, z = height − cg_height, the
+    articulation line at −cg_height; :func:`raildyn.model.builders.talgo.talgo_topology`).
+    A running-gear frame sensor has no topology counterpart yet: refused."""
+    from ..model.sensors import BodySensor, Sensor
+    out = []
+    for i, s in enumerate(sensors):
+        if not isinstance(s, Sensor):
+            raise InputError(f"sensors[{i}]", f"{getattr(s, 'name', s)!r} is a "
+                             f"{type(s).__name__}; on kernel='topology' a Talgo set records "
+                             "only carbody sensors (running-gear frame sensors: "
+                             "kernel='talgo')")
+        car = train.cars[s.car - 1]
+        out.append(BodySensor(s.name, f"car {s.car}", float(s.position) - 0.5 * car.length,
+                              float(s.lateral), float(s.height) - car.cg_height))
+    return out
 
 
 # one BLAS thread: the start's few small dense solves (the least-squares shift of a 183 × 101 T
@@ -112,7 +167,7 @@ def simulate_topology(description, track, *, speed, alat, t_end, method, output_
         x0 = static_equilibrium(system, 0.0)
         pert = track.perturbation
         if pert is not None and pert.kind == "initial_displacement":
-            x0 = lateral_shift(system, x0, pert.amplitude)
+            x0 = initial_shift(system, x0, pert.amplitude)
     else:
         x0 = np.asarray(initial_state, float)
         if x0.shape != (system.n_states,):
@@ -125,6 +180,10 @@ def simulate_topology(description, track, *, speed, alat, t_end, method, output_
     run = integrate(system, x0, t_end, method=method, output_rate=output_rate, events=ev,
                     rtol=rtol, atol=atol, progress=progress)
     ds = topology_dataset(system, run, sensors)
+    from ..spec.train import Train
+    if isinstance(desc, Train):     # a Talgo set: its Dataset's coupling displacements
+        from .topology_output import add_coupling_outputs
+        ds = add_coupling_outputs(ds, system, run)
     from .excitation import add_rail_positions
     ds = add_rail_positions(ds, system, run)
     ds.attrs["method"] = method
