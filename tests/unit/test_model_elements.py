@@ -58,7 +58,6 @@ def test_guidance_on_a_circular_arc(lengths):
 
 def _q(model, **blocks):
     n = model.description.n_rodales
-    c = TrainCoordinates(n)
     q = np.zeros(model.ndof)
     for name, val in blocks.items():
         sl = {"y": slice(0, n), "z": slice(n, 2 * n), "phi": slice(2 * n, 3 * n - 1),

@@ -91,7 +91,7 @@ def test_jakobs_counts(tgv):
 def test_negative_clearance(tgv):
     d = _with(tgv, "secondary_types.air.bump_stop", {"clearance": -0.01, "stiffness": 1e6,
                                                      "height": 0.9})
-    e = _raises(d, "secondary_types.air.bump_stop.clearance", "-0.01", ">= 0")
+    _raises(d, "secondary_types.air.bump_stop.clearance", "-0.01", ">= 0")
 
 
 def test_couplings_count_and_names(tgv):
