@@ -33,7 +33,7 @@ from functools import lru_cache
 
 import numpy as np
 
-__all__ = ["body_energy_fractions", "topology_labels", "describe", "label_matches",
+__all__ = ["body_energy_fractions", "grouped_energy_fractions", "topology_labels", "describe", "label_matches",
            "generic_label", "PARTICIPATION_FRACTION", "HUNTING_ENERGY", "KINEMATIC_PHASE",
            "KINEMATIC_CREEPAGE", "HUNTING_MAX_DAMPING", "SPAN_FILL", "RUNNING_GEAR_KINDS"]
 
@@ -62,8 +62,7 @@ _NUMBERED = re.compile(r"^(.*\S)\s+(\d+)$")
 
 
 def body_energy_fractions(model, shapes: np.ndarray, motions=None
-                          ) -> tuple[list[tuple[str, str]],
-                                                              np.ndarray]:
+                          ) -> tuple[list[tuple[str, str]], np.ndarray]:
     """Share of each body's motion in the kinetic energy of each mode.
 
     Parameters
@@ -84,12 +83,22 @@ def body_energy_fractions(model, shapes: np.ndarray, motions=None
     fractions : ndarray (len(keys), n_modes)
         ½ m |v|² of each key over the mode's total [-]; each column sums to 1.
     """
+    return grouped_energy_fractions(
+        model, shapes, lambda e, li: (e.name, _motion(e.categories[li])), motions)
+
+
+def grouped_energy_fractions(model, shapes: np.ndarray, key_of, motions=None
+                             ) -> tuple[list, np.ndarray]:
+    """Share of each group of the body elements' local coordinates in the kinetic energy of
+    each mode: ``key_of(element, local index)`` names a coordinate's group (keys in order of
+    first appearance); ½ m |v|² summed per group over the mode's total [-] (each column sums
+    to 1). ``motions``: ``model.body_rows[0] @ shapes`` when the caller has it already."""
     J, mass, owners = model.body_rows
-    keys: list[tuple[str, str]] = []
-    where: dict[tuple[str, str], int] = {}
+    keys: list = []
+    where: dict = {}
     row_key = np.empty(len(owners), dtype=np.int64)
     for r, (e, li) in enumerate(owners):
-        key = (e.name, _motion(e.categories[li]))
+        key = key_of(e, li)
         if key not in where:
             where[key] = len(keys)
             keys.append(key)

@@ -17,7 +17,7 @@ from ..errors import InputError
 from ..model.assembly import Model, assemble, check_speed
 from ..results.modal import OSCILLATORY_HZ, ModalResult
 from ..threads import single_blas_thread
-from .body_labels import body_energy_fractions, topology_labels
+from .body_labels import body_energy_fractions, grouped_energy_fractions, topology_labels
 
 __all__ = ["modes", "state_matrix", "as_model", "mass_inverse_products", "dense_eigen_cost",
            "check_dense_size", "DENSE_EIGEN_MAX_STATES", "SPARSE_MODES"]
@@ -125,23 +125,7 @@ def kinetic_energy_fractions(model: Model, shapes: np.ndarray, motions=None
     Returns the category names and an array (n_categories, n_modes) whose columns sum to 1.
     ``motions``: ``model.body_rows[0] @ shapes`` when the caller has it already.
     """
-    J, mass, owners = model.body_rows
-    cats: list[str] = []
-    where: dict[str, int] = {}
-    row_cat = np.empty(len(owners), dtype=np.int64)
-    for r, (e, li) in enumerate(owners):
-        c = e.categories[li]
-        if c not in where:
-            where[c] = len(cats)
-            cats.append(c)
-        row_cat[r] = where[c]
-    energy = np.zeros((len(cats), shapes.shape[1]))
-    # one product for every body and mode; each category sums its rows' ½ m |v|² (×2)
-    v = J @ shapes if motions is None else motions
-    np.add.at(energy, row_cat, mass[:, None] * np.abs(v) ** 2)
-    total = energy.sum(axis=0)
-    total[total == 0] = 1.0
-    return cats, energy / total
+    return grouped_energy_fractions(model, shapes, lambda e, li: e.categories[li], motions)
 
 
 def label_modes(model: Model, eigenvalues: np.ndarray, shapes: np.ndarray,
