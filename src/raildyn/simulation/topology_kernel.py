@@ -491,6 +491,25 @@ def _track_inputs(t, D, static):
         inp[2, 3 * k + 2] = rate * c1
 
 
+@numba.njit(cache=True, inline="always")
+def _contact_columns(D, ct, bi, w1, w2, th1, th2, wpsi, right_own):
+    """A contact body's ``w_ct`` row past u, u̇: the rigid contact functions' slopes Γw′, Γw″,
+    Γθ′, Γθ″, Joly's ∂w/∂ψ, the body's mass on u (m Γw′² + I_x Γθ′²) and, on tabulated
+    contact, the table columns its wheels' forces read (the right wheel's from its own lookup
+    when ``right_own``: on irregular track each wheel reads the table at its own rail)."""
+    ct[2] = w1
+    ct[3] = w2
+    ct[4] = th1
+    ct[5] = th2
+    ct[6] = wpsi
+    ct[7] = D.body_mass[bi] * w1 * w1 + D.body_inertia[bi, 0] * th1 * th1
+    if D.mode == 0:
+        for k in range(_NKEEP):
+            # the left wheel's columns (even k) from its lookup, the right wheel's from its own
+            ct[8 + k] = D.w_gvalR[_KEEP[k]] if (k % 2 == 1 and right_own) \
+                else D.w_gval[_KEEP[k]]
+
+
 @numba.njit(cache=True)
 def _rail_geometry(t, D, static):
     """The contact bodies on irregular or kinked track (the Talgo kernel's laws): each body's
@@ -549,17 +568,7 @@ def _rail_geometry(t, D, static):
         b[dof[2]] = th
         bd[dof[1]] = wd
         bd[dof[2]] = thd
-        ct[2] = w1
-        ct[3] = w2
-        ct[4] = th1
-        ct[5] = th2
-        ct[6] = wpsi
-        ct[7] = D.body_mass[bi] * w1 * w1 + D.body_inertia[bi, 0] * th1 * th1
-        if D.mode == 0:
-            for k in range(_NKEEP):
-                # the left wheel's columns (even k) from its lookup, the right wheel's from its
-                ct[8 + k] = D.w_gvalR[_KEEP[k]] if (k % 2 == 1 and D.has_irr == 1) \
-                    else D.w_gval[_KEEP[k]]
+        _contact_columns(D, ct, bi, w1, w2, th1, th2, wpsi, D.has_irr == 1)
         rl[0] = aw
         rl[1] = ath
         rl[2] = ucd
@@ -684,16 +693,7 @@ def _forces(t, x, D, static, want_diag, xdot):
         ct = w_ct[c]
         ct[0] = u
         ct[1] = ud
-        ct[2] = w1
-        ct[3] = w2
-        ct[4] = th1
-        ct[5] = th2
-        ct[6] = wpsi
-        bi = ct_body[c]
-        ct[7] = body_mass[bi] * w1 * w1 + body_inertia[bi, 0] * th1 * th1
-        if D.mode == 0:
-            for k in range(_NKEEP):
-                ct[8 + k] = D.w_gval[_KEEP[k]]
+        _contact_columns(D, ct, ct_body[c], w1, w2, th1, th2, wpsi, False)
     if D.has_irr == 1 or D.has_kink == 1:
         _rail_geometry(t, D, static)        # overwrites the contact bodies' z, roll, w_ct
     F = D.w_F
