@@ -191,9 +191,10 @@ def simulate(train, track, speed=None, alat=None, t_end=None, *, method="cvode",
         track whatever the file says.
     irregularity_fade_in : float
         The irregularities are faded in over this distance [m] ahead of the leading
-        coupling's (a consist's: the leading running gear's) starting position (:func:`raildyn.simulation.excitation.faded`; zero
-        under the standing train, so that the run starts from its static equilibrium without
-        a start transient); 0: a step there.
+        coupling's (a consist's: the leading running gear's) starting position
+        (:func:`raildyn.simulation.excitation.faded`; zero under the standing train, so that
+        the run starts from its static equilibrium without a start transient); 0: a step
+        there.
     sensors : list of Sensor, optional
         Acceleration sensors on the carbodies (:mod:`raildyn.simulation.sensors`); default
         :func:`~raildyn.simulation.sensors.default_sensors` (above each running gear and at
