@@ -2,7 +2,7 @@
 reference) on the 5-car Talgo set of examples/talgo_like_5.toml built as a topology, and the
 physical checks of a bogie car (examples/cooperrider_car.toml) over irregular track."""
 
-import tomllib
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -11,9 +11,11 @@ import pytest
 from raildyn.model.builders.talgo import assemble_talgo
 from raildyn.simulation import NonlinearSystem, simulate
 from raildyn.simulation.topology_system import TopologySystem
-from raildyn.spec.train import parse
 from raildyn.track.irregularities import Irregularities
 from raildyn.track.spec import parse_track
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from test_topology_kernel_vs_talgo import train as talgo_5  # noqa: E402
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 S = np.arange(0.0, 1000.0 + 0.25, 0.25)
@@ -21,12 +23,8 @@ Z = np.zeros_like(S)
 
 
 def train(restrained=True):
-    raw = tomllib.loads((EXAMPLES / "talgo_like_5.toml").read_text())
-    if restrained:
-        end = dict(condition="restrained", lateral_stiffness=2e6, lateral_damping=2e5,
-                   yaw_stiffness=5e7, yaw_damping=1e6)
-        raw["rear_end"], raw["front_end"] = dict(end), dict(end)
-    return parse(raw)
+    """The 5-car set of the kernels' cross-check, restrained at both ends by default."""
+    return talgo_5(restrained)
 
 
 def straight(kink=None):
