@@ -130,8 +130,8 @@ from .nonlinear import (
     irregular_contact_geometry,
 )
 
-__all__ = ["DIAG_BODY", "DIAG_WHEEL", "LAYOUT", "KernelData", "KernelStruct", "jacobian",
-           "kernel_struct", "record", "rhs"]
+__all__ = ["DIAG_BODY", "DIAG_WHEEL", "LAYOUT", "KernelData", "KernelStruct",
+           "diagnostics_pass", "jacobian", "kernel_struct", "record", "rhs"]
 
 DIAG_WHEEL = ("Q", "Y", "N", "contact_angle", "xi", "eta", "spin", "X", "T", "M", "a", "b")
 """Columns of the per-wheel diagnostics (n_contact, 2, 12): the Talgo kernel's."""
@@ -1222,13 +1222,30 @@ def jacobian(t, x, D, J, band_offset, half_band=-1):
 
 
 @numba.njit(cache=True)
-def record(t, x, D, xdot, k, X, XD, W, R):
-    """One output point in one compiled call: the accelerations (a :func:`rhs` pass with the
-    diagnostics), then the contact quantities with those accelerations in the normal forces,
-    stored in row ``k`` of X (state), XD (ẋ), W (wheels) and R (contact bodies). Returns the
-    number of wheels with a negative normal force."""
+def diagnostics_pass(t, x, D, xdot):
+    """ẋ at (t, x) into ``xdot`` with the diagnostics, then the contact quantities again with
+    those accelerations in the normal forces (``D.diag_w``, ``D.diag_r``). Returns the number
+    of wheels with a negative normal force.
+
+    The same numbers as ``rhs(t, x, D, xdot, 1, False)`` followed by ``rhs(t, x, D, xdot, −1,
+    False)``, at the cost of one pass and the contact loop: only the contact bodies' normal
+    forces read the accelerations, and everything else they read (body forces, contact
+    columns, rails) is the first pass's, still in the workspace. (The generalised forces
+    ``w_Q`` are left with the contact terms added twice: no one reads them before the next
+    call recomputes them.)"""
     rhs(t, x, D, xdot, 1, False)
-    nlift = rhs(t, x, D, xdot, -1, False)
+    nlift = 0
+    for c in range(D.n_ct):
+        nlift += _contact_forces(t, D, c, -1, xdot, False)
+    return nlift
+
+
+@numba.njit(cache=True)
+def record(t, x, D, xdot, k, X, XD, W, R):
+    """One output point in one compiled call (:func:`diagnostics_pass`), stored in row ``k``
+    of X (state), XD (ẋ), W (wheels) and R (contact bodies). Returns the number of wheels
+    with a negative normal force."""
+    nlift = diagnostics_pass(t, x, D, xdot)
     for i in range(x.shape[0]):
         X[k, i] = x[i]
         XD[k, i] = xdot[i]

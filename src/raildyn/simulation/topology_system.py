@@ -925,8 +925,7 @@ class TopologySystem:
         forces with the accelerations (the Talgo kernel's columns)."""
         x = np.ascontiguousarray(x, dtype=float)
         xdot = np.zeros(self.n_states)
-        tk.rhs(float(t), x, self._kd, xdot, 1, False)
-        lifts = tk.rhs(float(t), x, self._kd, xdot, -1, False)
+        lifts = tk.diagnostics_pass(float(t), x, self._kd, xdot)
         return xdot, self.data.diag_w.copy(), self.data.diag_r.copy(), lifts
 
     def record(self, t, x, k, X, XD, W, R):
