@@ -100,6 +100,35 @@ def test_classifier_reads_hysteresis_as_subcritical():
     assert c["nonlinear_critical_speed"] is None
 
 
+def test_classifier_tells_a_small_oscillation_from_the_hunting_cycle():
+    """The Cooperrider car on raildyn's table (docs/findings.md, its bifurcation diagram from
+    0.5 and 6 mm at 10–70 m/s, amplitudes in mm as the model gave them): from 25 m/s both
+    disturbances end on a 0.25–0.56 mm oscillation; from 50 m/s the large one keeps a 2.4–3.2
+    mm flange-bounded cycle while the small one stays at 0.2–1.3 mm. Two states coexist from
+    50 m/s: subcritical, nonlinear critical speed 50 m/s (the ramp loses the cycle at 50.5),
+    the small oscillation reported apart from 25 m/s — not "supercritical, 25 m/s"."""
+    v = np.arange(10.0, 71.0, 5.0)
+    small = 1e-3 * np.array([0.114, 0.041, 0.036, 0.433, 0.530, 0.564, 0.251, 0.283, 0.208,
+                             0.564, 0.730, 0.927, 1.259])
+    large = 1e-3 * np.array([0.134, 0.060, 0.038, 0.433, 0.529, 0.564, 0.251, 0.284, 2.403,
+                             2.588, 3.087, 3.310, 3.235])
+    sus = v >= 25.0
+    c = classify_bifurcation(v, small, large, sus, sus, 108.4)
+    assert c["kind"] == "subcritical"
+    assert c["nonlinear_critical_speed"] == 50.0 and c["lower_bound"] == 45.0
+    assert c["small_oscillation_speed"] == 25.0
+    assert "small oscillation" in c["reason"] and "hysteresis" in c["reason"]
+    # a small run still growing towards the cycle is not a second state: with the small
+    # disturbance's envelope growing at 50–70 m/s the same amplitudes read as one branch
+    growing = np.where(v >= 50.0, 0.3, 0.0)
+    c = classify_bifurcation(v, small, large, sus, sus, 108.4, growth_small=growing)
+    assert c["kind"] == "supercritical" and c["nonlinear_critical_speed"] == 25.0
+    assert c["small_oscillation_speed"] is None
+    # a supercritical branch: the same state from both disturbances at every speed
+    c = classify_bifurcation(v, large, large * 1.05, sus, sus, 108.4)
+    assert c["kind"] == "supercritical" and c["small_oscillation_speed"] is None
+
+
 def test_study_analyses_are_registered_and_run(rig):
     """The study registry finds both nonlinear analyses; nonlinear_critical_speed runs on the
     rig (Joly + JV) and returns the bracket around the linear critical speed."""

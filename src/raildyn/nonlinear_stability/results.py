@@ -69,12 +69,16 @@ class BifurcationResult(_Saved):
     status : ndarray (n, 2) of str
     nonlinear_critical_speed : float or None [m/s]
     lower_bound : float or None [m/s]
-        Highest speed of the grid below it without a limit cycle.
+        Highest speed of the grid below it where the large disturbance does not keep that
+        limit cycle.
     kind : str
         "subcritical", "supercritical" or "no limit cycle in the range".
     reason : str
     linear : dict
         Linear critical speeds (:func:`raildyn.nonlinear_stability.methods.linear_reference`).
+    small_oscillation_speed : float or None [m/s]
+        Lowest speed of a sustained oscillation below the limit cycle and distinct from it
+        (:func:`raildyn.nonlinear_stability.methods.classify_bifurcation`), None if none.
     """
 
     description: object
@@ -93,6 +97,7 @@ class BifurcationResult(_Saved):
     threshold: float
     decay_rate: float
     wall_s: float
+    small_oscillation_speed: float | None = None
 
     @classmethod
     def from_rows(cls, desc, case, speeds, amps, rows, ref, threshold, decay_rate):
@@ -102,11 +107,13 @@ class BifurcationResult(_Saved):
         status = np.array([[r["status"] for r in row] for row in rows], dtype=object)
         sus = (amp > threshold) & (rate > -decay_rate)
         vl = ref.get("own_linearisation") or ref.get("linear_model")
-        c = classify_bifurcation(speeds, amp[:, 0], amp[:, 1], sus[:, 0], sus[:, 1], vl)
+        c = classify_bifurcation(speeds, amp[:, 0], amp[:, 1], sus[:, 0], sus[:, 1], vl,
+                                 growth_small=rate[:, 0], decay_rate=decay_rate)
         wall = float(sum(r["wall_s"] for row in rows for r in row))
         return cls(desc, case, np.asarray(speeds, float), tuple(amps), amp, rate, sus, status,
                    c["nonlinear_critical_speed"], c["lower_bound"], c["kind"], c["reason"],
-                   ref, float(threshold), float(decay_rate), wall)
+                   ref, float(threshold), float(decay_rate), wall,
+                   c["small_oscillation_speed"])
 
     @property
     def linear_critical_speed(self) -> float | None:
@@ -125,15 +132,24 @@ class BifurcationResult(_Saved):
                          f"{self.amplitude[i, 1] * 1e3:11.3f}  {s:>9}  {st}")
         vn = self.nonlinear_critical_speed
         lines.append("nonlinear critical speed: " + (
-            f"{vn:.2f} m/s" + (f" (stable at {self.lower_bound:.2f} m/s)"
-                               if self.lower_bound is not None else " (lowest speed run)")
+            f"{vn:.2f} m/s" + (self._below() if self.lower_bound is not None
+                               else " (lowest speed run)")
             if vn is not None else "none in the range"))
+        if self.small_oscillation_speed is not None:
+            lines.append(f"small oscillation distinct from the limit cycle from "
+                         f"{self.small_oscillation_speed:.2f} m/s")
         lines += _ref_lines(self.linear)
         vl = self.linear_critical_speed
         if vn is not None and vl is not None:
             lines.append(f"ratio nonlinear / linear: {vn / vl:.3f}")
         lines.append(f"bifurcation: {self.kind} — {self.reason}")
         return "\n".join(lines)
+
+    def _below(self) -> str:
+        lb, so = self.lower_bound, self.small_oscillation_speed
+        if so is not None and lb >= so:
+            return f" (at {lb:.2f} m/s only the small oscillation)"
+        return f" (stable at {lb:.2f} m/s)"
 
     def table(self) -> str:
         return self.summary()
@@ -150,6 +166,7 @@ class BifurcationResult(_Saved):
                 "status_large": [str(s) for s in self.status[:, 1]],
                 "nonlinear_critical_speed": _num(self.nonlinear_critical_speed),
                 "lower_bound": _num(self.lower_bound),
+                "small_oscillation_speed": _num(self.small_oscillation_speed),
                 "linear_critical_speed": _num(self.linear_critical_speed),
                 "linear_critical_speed_linear_model": _num(self.linear.get("linear_model")),
                 "linear_critical_speed_own_linearisation": _num(
