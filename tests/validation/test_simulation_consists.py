@@ -163,13 +163,17 @@ def test_power_head_set_mid_train_curves_as_the_free_set():
     0.02 mm on average and 0.2 mm at every point, its yaw within 0.1 mrad, the outer wheel's
     Y within 2 % on average: the ends' conditions do not reach mid-train, and the two kernels
     agree to their first-order differences on curves (module docstring of
-    raildyn.simulation.topology_kernel)."""
+    raildyn.simulation.topology_kernel). Like with like: the set's articulations are placed in
+    the rail plane (``articulation_height = 0``), the free set's own convention for the cant
+    offsets; at the example's 1.0 m the transitions differ (docs/findings.md, "Articulated
+    set's heights in a consist") and their wake reaches these arc points at 0.02 mm and 2 %."""
     import tomllib
     raw = tomllib.loads((EXAMPLES / "curve_R1500.toml").read_text())
     raw["segments"][0]["length"] = 250.0
     track = parse_track(raw)
-    ph = raildyn.simulate(EXAMPLES / "talgo_like_13_power_heads.toml", track, alat=1.2,
-                          t_end=10.0, output_rate=50.0)
+    consist = load(EXAMPLES / "talgo_like_13_power_heads.toml",
+                   {"vehicle_types.talgo.articulation_height": 0.0})
+    ph = raildyn.simulate(consist, track, alat=1.2, t_end=10.0, output_rate=50.0)
     fr = raildyn.simulate(EXAMPLES / "talgo_like_13.toml", track, alat=1.2, t_end=10.0,
                           output_rate=50.0, sensors=[])
     assert ph.status == fr.status == "completed"
@@ -195,6 +199,28 @@ def test_power_head_set_mid_train_curves_as_the_free_set():
         Ya = on_grid(sa, a["lateral_force"].values[:, ja, 1])
         Yb = on_grid(sb, b["lateral_force"].values[:, k - 1, 1])
         assert Ya.mean() == pytest.approx(Yb.mean(), rel=0.02)
+
+
+def test_couplers_join_points_at_one_height_above_the_rail():
+    """Every coupler of the example consists joins two points at the same height above the
+    rail plane (body height + marker z): the articulated set's heights, above its
+    articulations in its own file, are placed ``articulation_height`` above the rail plane,
+    as the power cars' are (the track frames roll about the rail plane; before, the set's
+    coupling points sat 1.0 m below the power cars' in the cant offsets)."""
+    from raildyn.model.builders.consist import consist_topology
+    for name in ("talgo_like_13_power_heads.toml", "tgv_like.toml"):
+        topo = consist_topology(load(EXAMPLES / name))
+        bodies = {b.name: b for b in topo.bodies}
+        couplers = [c for c in topo.connections if c.kind == "coupler"]
+        assert couplers
+        for c in couplers:
+            za, zb = (bodies[body].height + bodies[body].marker(marker).z
+                      for body, marker in ((c.body_a, c.marker_a), (c.body_b, c.marker_b)))
+            assert za == pytest.approx(zb, abs=1e-12), (name, c.name, za, zb)
+    topo = consist_topology(load(EXAMPLES / "talgo_like_13_power_heads.toml",
+                                 {"vehicle_types.talgo.articulation_height": 0.7}))
+    car = next(b for b in topo.bodies if b.name == "car 1")
+    assert car.height == pytest.approx(0.7 + 0.30)        # cg_height 0.30 above it
 
 
 def test_a_consist_of_bogie_cars_reads_its_nonlinear_table(car):

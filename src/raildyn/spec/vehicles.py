@@ -219,8 +219,10 @@ VEHICLE = Table({
                      doc="jakobs_set: its bogie types from the rear, N + 1 of them"),
     "intercar": Field("str", "", "jakobs_set: the [intercar_types.*] at every articulation",
                       default=""),
-    "articulation_height": Field("float", "m", "jakobs_set: articulations above the rail "
-                                 "plane", minimum=0.0, maximum=4.0, default=1.0),
+    "articulation_height": Field("float", "m", "jakobs_set, articulated_set: articulations "
+                                 "above the rail plane (an articulated set's heights, given "
+                                 "above its articulations, are placed on it)", minimum=0.0,
+                                 maximum=4.0, default=1.0),
     "end_overhang": Field("float", "m", "jakobs_set: coupling point beyond the end "
                           "articulation", minimum=0.0, maximum=15.0, default=0.0),
 }, doc="a vehicle type")
@@ -230,7 +232,7 @@ _VEHICLE_KEYS = {
     "bogie_car": {"kind", "carbody", "bogie", "secondary", "bogie_spacing", "coupler_height"},
     "jakobs_set": {"kind", "carbodies", "bogies", "secondary", "intercar", "articulation_height",
                    "end_overhang", "coupler_height"},
-    "articulated_set": {"kind"},
+    "articulated_set": {"kind", "articulation_height"},
 }
 
 CONSIST_SCHEMA = Table({
@@ -386,6 +388,7 @@ class ArticulatedSet:
     name: str
     train: Train
     x0: float = 0.0
+    articulation_height: float = 1.0
 
     @property
     def length(self) -> float:
@@ -676,7 +679,7 @@ def _parse_consist(raw: Mapping[str, Any], source: str | None) -> Consist:
                 if coupled and end.condition != "free":
                     raise InputError(f"{side}.condition", f"got {end.condition!r}; that end is "
                                      "coupled to a vehicle of the consist: leave it 'free'")
-            veh = ArticulatedSet(n, train, x0)
+            veh = ArticulatedSet(n, train, x0, v["articulation_height"])
         _check_vehicle(veh, path)
         vehicles.append(veh)
         x0 += veh.length

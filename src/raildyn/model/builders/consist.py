@@ -46,12 +46,23 @@ def _n_stations(veh) -> int:
 
 
 def _talgo_part(veh: ArticulatedSet, rear, front, station0: int, n_total: int) -> Part:
-    """The Talgo set's topology, its stations and positions placed in the consist's."""
+    """The Talgo set's topology, its stations and positions placed in the consist's.
+
+    Its bodies' heights, above the set's articulations in its own file, are placed
+    ``veh.articulation_height`` above the rail plane, as the coupled vehicles' are: the track
+    frames roll about the rail plane, and a body's height sets the lateral offset of its
+    frame between two stations in a cant transition (:mod:`raildyn.simulation.
+    topology_kernel`, "Track frames"); with the set's own convention a coupler to a power
+    car would be strained there by the cant change times the articulations' height
+    (``docs/findings.md``, "Articulated set's heights in a consist")."""
     t = veh.train
     topo = talgo_topology(t, rear_neighbour=rear, front_neighbour=front)
     part = Part()
-    part.bodies = [dataclasses.replace(b, x=b.x + veh.x0, station=None if b.station is None
-                                       else b.station + station0) for b in topo.bodies]
+    h = veh.articulation_height
+    part.bodies = [dataclasses.replace(
+        b, x=b.x + veh.x0, height=b.height + h,
+        floor_height=None if b.floor_height is None else b.floor_height + h,
+        station=None if b.station is None else b.station + station0) for b in topo.bodies]
     part.constraints = [dataclasses.replace(c, input_row=station_offset_rows(
         c.input_row, station0, n_total)) for c in topo.constraints]
     part.connections = [dataclasses.replace(c, station=None if c.station is None
