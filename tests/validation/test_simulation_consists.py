@@ -223,6 +223,33 @@ def test_couplers_join_points_at_one_height_above_the_rail():
     assert car.height == pytest.approx(0.7 + 0.30)        # cg_height 0.30 above it
 
 
+def test_a_set_alone_as_a_consist_is_the_free_set_but_for_its_articulation_height():
+    """The articulated set of talgo_like_13_power_heads.toml as a consist of its own (no
+    power cars, its own free ends, no f11: independent wheels only) with its articulations in
+    the rail plane (``articulation_height = 0``) is the free set of talgo_like_13.toml on the
+    topology kernel: the same eigenvalues at 50 m/s and the same 1 s curve run, bit for bit;
+    raising the articulations changes the run in the transition and not the eigenvalues
+    (heights enter the cant offsets only)."""
+    from raildyn.spec.vehicles import parse
+    from raildyn.spec.schema import read_toml
+    raw = read_toml(EXAMPLES / "talgo_like_13_power_heads.toml")
+    raw["consist"], raw["couplings"] = ["talgo"], []
+    raw["contact"] = {k: v for k, v in raw["contact"].items() if k != "f11"}
+    free = raildyn.load(EXAMPLES / "talgo_like_13.toml")
+    track = EXAMPLES / "curve_R1500.toml"
+    runs = {}
+    for h in (0.0, 1.0):
+        alone = parse(raw, {"vehicle_types.talgo.articulation_height": h})
+        np.testing.assert_array_equal(raildyn.modes(alone, 50.0).eigenvalues,
+                                      raildyn.modes(free, 50.0).eigenvalues)
+        runs[h] = raildyn.simulate(alone, track, alat=1.2, speed=None, t_end=1.0,
+                                   sensors=[]).dataset["rodal_lateral_displacement"].values
+    ref = raildyn.simulate(free, track, alat=1.2, t_end=1.0, kernel="topology",
+                           sensors=[]).dataset["rodal_lateral_displacement"].values
+    np.testing.assert_array_equal(runs[0.0], ref)
+    assert not np.array_equal(runs[1.0], ref)
+
+
 def test_a_consist_of_bogie_cars_reads_its_nonlinear_table(car):
     """[nonlinear] of a consist without an articulated set: DYTSI's G and μ in the
     Cooperrider file, checked against the schema's ranges like a Talgo set's."""
