@@ -230,8 +230,8 @@ def test_a_set_alone_as_a_consist_is_the_free_set_but_for_its_articulation_heigh
     topology kernel: the same eigenvalues at 50 m/s and the same 1 s curve run, bit for bit;
     raising the articulations changes the run in the transition and not the eigenvalues
     (heights enter the cant offsets only)."""
-    from raildyn.spec.vehicles import parse
     from raildyn.spec.schema import read_toml
+    from raildyn.spec.vehicles import parse
     raw = read_toml(EXAMPLES / "talgo_like_13_power_heads.toml")
     raw["consist"], raw["couplings"] = ["talgo"], []
     raw["contact"] = {k: v for k, v in raw["contact"].items() if k != "f11"}
