@@ -383,7 +383,9 @@ class JakobsSet:
 
 @dataclass(frozen=True)
 class ArticulatedSet:
-    """The Talgo-type set of the file's top level (:class:`raildyn.spec.train.Train`)."""
+    """The Talgo-type set of the file's top level (:class:`raildyn.spec.train.Train`),
+    ``x0`` [m] from the consist's rear, its articulations ``articulation_height`` [m] above
+    the rail plane (its own heights are above them)."""
 
     name: str
     train: Train
