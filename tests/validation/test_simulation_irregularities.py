@@ -222,12 +222,11 @@ def test_sensor_on_steady_curving_reads_the_uncompensated_acceleration_through_t
 
 
 def test_irregular_run_tolerances_resolve_the_sensor_signals():
-    """Over irregular track simulate() loosens atol by IRREGULAR_ATOL_FACTOR (10): the
+    """Over irregular track simulate()'s default tolerances (the perfect-track ones): the
     sensor accelerations of the random four-channel run (5-car set, 40 m/s, alignment 2 mm
-    r.m.s., of the order of B176 high) then equal those of a run with 100× tighter
-    tolerances within 2 mm/s² r.m.s. (time histories; the difference is an error floor of
-    about 0.5 mm/s² whatever the signal, < 1 % of the 0.1–0.3 m/s² that ride comfort is about)
-    and 1 % (their r.m.s. values)."""
+    r.m.s., of the order of B176 high) equal those of a run with 10× tighter tolerances
+    within 2 mm/s² r.m.s. (time histories; an error floor whatever the signal, < 1 % of the
+    0.1–0.3 m/s² that ride comfort is about) and 1 % (their r.m.s. values)."""
     al = _random_alignment(rms_scale=0.9e-3)
     irr = Irregularities(S, al, 0.8 * np.roll(al, 400), 0.3 * np.roll(al, 800),
                          0.2 * np.roll(al, 1200), "random")
@@ -247,6 +246,28 @@ def test_irregular_run_tolerances_resolve_the_sensor_signals():
         assert np.all((a[:, :, ax] - b[:, :, ax]).std(axis=0) < np.maximum(2e-3, 0.03 * ref)), ax
         np.testing.assert_allclose(a[:, :, ax].std(axis=0), ref, rtol=0.01)
     assert loose.dataset.attrs["integrator_stats"] != tight.dataset.attrs["integrator_stats"]
+
+
+def test_irregular_run_tolerances_resolve_a_flange_impact():
+    """The 5-car set (examples/talgo_like_5.toml) at 30 m/s over 20 s of the shipped B176-high
+    track: its leading running gear strikes the flange at t = 14.68 s. At the default
+    tolerances the largest |ΣY| of the run is that of a run with 10× tighter absolute and
+    100× tighter relative tolerances within 3 %, at the same output time (measured: 25.0
+    against 25.2 kN; with the 10× looser absolute tolerances this default replaced, 11.8 kN:
+    docs/findings.md, "Tolerances over irregular track"); so is the largest Y/Q."""
+    from raildyn.track.spec import load_track
+    train = raildyn.load(EXAMPLES / "talgo_like_5.toml")
+    track = load_track(EXAMPLES / "straight_irregular_b176_high.toml")
+    system = NonlinearSystem(train, track, 30.0)
+    runs = [simulate(train, track, speed=30.0, t_end=20.0, **kw).dataset
+            for kw in ({}, {"atol": 0.1 * _default_atol(system), "rtol": 1e-8})]
+    (sy, yq), (sy_t, yq_t) = ((np.abs(d["sum_lateral_force"].values),
+                               np.abs(d["y_over_q"].values)) for d in runs)
+    assert sy_t.max() > 20e3                       # the impact is in the run
+    assert sy.max() == pytest.approx(sy_t.max(), rel=0.03)
+    assert np.unravel_index(sy.argmax(), sy.shape) == np.unravel_index(sy_t.argmax(),
+                                                                        sy_t.shape)
+    assert yq.max() == pytest.approx(yq_t.max(), rel=0.03)
 
 
 def test_nonlinear_sensor_psd_equals_the_linear_response_psd():

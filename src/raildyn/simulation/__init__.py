@@ -28,18 +28,8 @@ from .system import CONTACT_MODELS, NonlinearSystem
 
 __all__ = ["simulate", "NonlinearSystem", "Events", "static_equilibrium", "steady_time",
            "curving_equilibrium", "CurvingEquilibrium", "METHODS", "CONTACT_MODELS",
-           "resolve_speed", "Sensor", "default_sensors", "IRREGULAR_ATOL_FACTOR", "KERNELS",
+           "resolve_speed", "Sensor", "default_sensors", "KERNELS",
            "resolve_kernel"]
-
-
-IRREGULAR_ATOL_FACTOR = 10.0
-"""Absolute tolerances over irregular track: 10 × the perfect-track ones (1e-6 m, 1e-4 m/s).
-The response is then of the irregularities' millimetre amplitudes, and the perfect-track
-tolerances (set for the decay of small disturbances) make CVODE take four times the steps for
-nothing the outputs show: on the benchmark run (13-car set, B176 high, 30 m/s) the sensor
-accelerations differ from a run with 100× tighter tolerances by 0.7 % (lateral) and 0.1 %
-(vertical) of their r.m.s., their r.m.s. by < 0.05 % (tests/validation/
-test_simulation_irregularities.py checks the 5-car case)."""
 
 
 def _as_train(train):
@@ -178,8 +168,9 @@ def simulate(train, track, speed=None, alat=None, t_end=None, *, method="cvode",
     progress : bool
         Progress bar with the simulated distance on stderr.
     rtol, atol : float
-        Integrator tolerances (atol default: 1e-7 on positions, 1e-5 on velocities; over
-        irregular track :data:`IRREGULAR_ATOL_FACTOR` times these).
+        Integrator tolerances (atol default: 1e-7 on positions, 1e-5 on velocities, over
+        irregular track too: 10× looser there halved the peak ΣY of a flange impact,
+        ``docs/findings.md``, "Tolerances over irregular track").
     initial_state : ndarray, optional
         State vector to start from instead of the static equilibrium on straight track.
     irregularities : "track", Irregularities or None
@@ -285,9 +276,6 @@ def simulate(train, track, speed=None, alat=None, t_end=None, *, method="cvode",
         if x0.shape != (system.n_states,):
             raise InputError("initial_state", f"has shape {x0.shape}; expected "
                              f"({system.n_states},)")
-    if atol is None and system.has_irregularities:
-        from .integrate import _default_atol
-        atol = IRREGULAR_ATOL_FACTOR * _default_atol(system)
     run = integrate(system, x0, t_end, method=method, output_rate=rate, events=ev,
                     rtol=rtol, atol=atol, progress=progress)
     ds = build_dataset(system, run)

@@ -173,10 +173,6 @@ def simulate_topology(description, track, *, speed, alat, t_end, method, output_
         if x0.shape != (system.n_states,):
             raise InputError("initial_state", f"has shape {x0.shape}; expected "
                              f"({system.n_states},)")
-    if atol is None and system.has_irregularities:
-        from . import IRREGULAR_ATOL_FACTOR
-        from .integrate import _default_atol
-        atol = IRREGULAR_ATOL_FACTOR * _default_atol(system)
     run = integrate(system, x0, t_end, method=method, output_rate=output_rate, events=ev,
                     rtol=rtol, atol=atol, progress=progress)
     ds = topology_dataset(system, run, sensors)
