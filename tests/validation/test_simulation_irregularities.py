@@ -252,8 +252,9 @@ def test_irregular_run_tolerances_resolve_a_flange_impact():
     """The 5-car set (examples/talgo_like_5.toml) at 30 m/s over 20 s of the shipped B176-high
     track: its leading running gear strikes the flange at t = 14.68 s. At the default
     tolerances the largest |ΣY| of the run is that of a run with 10× tighter absolute and
-    100× tighter relative tolerances within 3 %, at the same output time (measured: 25.0
-    against 25.2 kN; with the 10× looser absolute tolerances this default replaced, 11.8 kN:
+    100× tighter relative tolerances within 3 %, at the same output time (measured at the
+    default 100 Hz: 26.1 against 26.0 kN; with the 10× looser absolute tolerances this
+    default replaced, 12.5 kN:
     docs/findings.md, "Tolerances over irregular track"); so is the largest Y/Q."""
     from raildyn.track.spec import load_track
     train = raildyn.load(EXAMPLES / "talgo_like_5.toml")
