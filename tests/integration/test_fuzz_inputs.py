@@ -200,7 +200,7 @@ def test_study_descriptions(data):
         s = parse_study(raw, base_dir=EXAMPLES)
         for _ in zip(range(3), s.cases()):
             pass
-        from raildyn.studies.analyses import get_analysis
+        from raildyn.studies import get_analysis
         get_analysis(s.analysis).prepare_options(s.options) if hasattr(
             get_analysis(s.analysis), "prepare_options") else None
     except RaildynError:

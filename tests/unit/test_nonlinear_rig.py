@@ -132,7 +132,7 @@ def test_classifier_tells_a_small_oscillation_from_the_hunting_cycle():
 def test_study_analyses_are_registered_and_run(rig):
     """The study registry finds both nonlinear analyses; nonlinear_critical_speed runs on the
     rig (Joly + JV) and returns the bracket around the linear critical speed."""
-    from raildyn.studies.analyses import get_analysis
+    from raildyn.studies import get_analysis
     a = get_analysis("nonlinear_critical_speed")
     opts = a.check_options({"speeds": [108.0, 118.0], "t_end": 8.0, "contact": "joly",
                             "creep_law": "johnson-vermeulen"})
@@ -155,7 +155,7 @@ def test_simulation_summary_records_the_maxima():
     import sys
     sys.path.insert(0, str(RIG.parents[1] / "tests" / "unit"))
     from test_nonlinear_model import restrained_train, straight_track
-    from raildyn.studies.analyses import get_analysis
+    from raildyn.studies import get_analysis
     s = get_analysis("simulation_summary")
     out = s.run(restrained_train(), s.check_options({"speed": 40.0, "t_end": 1.0}),
                 straight_track(500.0))

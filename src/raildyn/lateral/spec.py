@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 from typing import Any, Mapping
 
 from ..errors import InputError, ModelError
+from ..spec.composition import expand_composition
 from ..spec.schema import Field, ListOf, MapOf, Table, validate
 
 __all__ = ["LateralTrain", "LateralCar", "HorizontalAirSprings", "LongitudinalDamperPair",
@@ -151,7 +152,6 @@ class LateralTrain:
 def parse_lateral(raw: Mapping[str, Any], source: str | None = None) -> LateralTrain:
     """Validate raw TOML data (overrides already applied) into a :class:`LateralTrain`."""
     from ..model.laws import check_damper_curve
-    from ..spec.train import expand_composition
     import numpy as np
     d = validate(raw, LATERAL_SCHEMA)
     comp = expand_composition(d["composition"], d["cars"])

@@ -37,6 +37,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..spec.train import Rig, Train
+from .classification import classify_bifurcation
 from .results import BifurcationResult, RampResult
 
 __all__ = ["bifurcation_diagram", "ramp_critical_speed", "run_case", "limit_cycle_amplitude",
@@ -248,112 +249,6 @@ def linear_reference(description, case=None, v_range=(1.0, 200.0)):
         else:
             out["own_linearisation"] = system.linear_critical_speed(max(lo, 1.0), hi)
     return out
-
-
-DISTINCT_STATES_RATIO = 2.0
-"""Two runs at one speed, both sustained, end on **distinct** states when the larger
-amplitude is at least this multiple of the smaller one and the smaller run is not growing
-towards the larger (:func:`classify_bifurcation`). On real profiles a small oscillation of a
-few tenths of a millimetre near the tread's contact jumps can persist from both disturbances
-far below the flange-bounded hunting cycle (``docs/findings.md``, Cooperrider car on raildyn's
-table: 0.2–0.6 mm against 2.4–3.3 mm); a run still converging on a supercritical cycle grows
-(its envelope rate is positive) and is not counted."""
-
-
-def classify_bifurcation(speeds, small, large, sustained_small, sustained_large,
-                         linear_critical_speed, growth_small=None, decay_rate=0.05):
-    """Nonlinear critical speed and the kind of bifurcation from the two branches.
-
-    Parameters
-    ----------
-    speeds : array (n,) [m/s], increasing
-    small, large : arrays (n,) [m]
-        Limit-cycle amplitudes from the small and the large disturbance.
-    sustained_small, sustained_large : bool arrays (n,)
-        Whether each run keeps oscillating (see :func:`bifurcation_diagram`).
-    linear_critical_speed : float or None [m/s]
-    growth_small : array (n,) [1/s], optional
-        Envelope growth rate of the small disturbance's runs; a run growing faster than
-        ``decay_rate`` is on its way and never counts as a distinct state (default: every run
-        settled).
-    decay_rate : float [1/s]
-
-    Returns
-    -------
-    dict with ``nonlinear_critical_speed``, ``lower_bound`` (highest grid speed below it
-    where the large disturbance does not keep that limit cycle, or None), ``kind``
-    ("subcritical", "supercritical", "no limit cycle in the range"), ``reason`` (text) and
-    ``small_oscillation_speed`` (lowest speed of a sustained oscillation distinct from, and
-    below, the limit cycle; None if there is none).
-
-    Two stable states coexist at a speed when the large disturbance keeps a limit cycle and
-    the small one either decays or ends on an oscillation :data:`DISTINCT_STATES_RATIO` times
-    smaller (hysteresis): the bifurcation is then subcritical, and the nonlinear critical
-    speed is the lowest speed of that large cycle, followed down the grid from the lowest
-    coexistence speed while the large disturbance keeps an amplitude within the same ratio.
-    Otherwise (one state per speed) it is supercritical and the nonlinear critical speed is
-    the lowest speed with a sustained oscillation.
-    """
-    speeds = np.asarray(speeds, float)
-    small = np.asarray(small, float)
-    large = np.asarray(large, float)
-    ss = np.asarray(sustained_small, bool)
-    sl = np.asarray(sustained_large, bool)
-    any_lc = ss | sl
-    vl = linear_critical_speed
-    if not any_lc.any():
-        return {"nonlinear_critical_speed": None, "lower_bound": None,
-                "kind": "no limit cycle in the range", "small_oscillation_speed": None,
-                "reason": f"every run decays up to {speeds[-1]:g} m/s"}
-    settled = (np.ones(speeds.shape, bool) if growth_small is None
-               else ~(np.asarray(growth_small, float) > decay_rate))
-    R = DISTINCT_STATES_RATIO
-    two = sl & (~ss | ((large >= R * small) & settled))
-    ref = f"{vl:.1f} m/s" if vl is not None else "none in the range"
-    small_osc = None
-    if two.any():
-        i = int(np.flatnonzero(two)[0])
-        k = i
-        while k > 0 and sl[k - 1] and large[k - 1] * R >= large[i]:
-            k -= 1
-        vn = float(speeds[k])
-        kind = "subcritical"
-        other = (f"decays to {small[i] * 1e3:.3f} mm" if not ss[i] else
-                 f"ends on an oscillation of {small[i] * 1e3:.3f} mm, "
-                 f"{large[i] / max(small[i], 1e-300):.1f} times smaller")
-        reason = (f"at {speeds[i]:g} m/s the run from the large disturbance keeps a limit "
-                  f"cycle of {large[i] * 1e3:.2f} mm while the run from the small one {other}: "
-                  f"two stable states (hysteresis), so hunting starts at {vn:g} m/s after a "
-                  f"large enough disturbance while small disturbances do not reach it there")
-        if vl is not None:
-            reason += (f" (linear critical speed {ref}"
-                       + ("; this nonlinear model's small-amplitude behaviour differs from the "
-                          "linear model's, e.g. through the contact table's conicity near the "
-                          "centre)" if vn > vl else ")"))
-        below = np.flatnonzero(any_lc[:k])
-        if below.size:
-            j = int(below[0])
-            small_osc = float(speeds[j])
-            a = float(np.max(np.where(any_lc[j:k], np.maximum(small[j:k], large[j:k]), 0.0)))
-            reason += (f"; below, from {small_osc:g} m/s, the runs end on a small oscillation "
-                       f"(at most {a * 1e3:.2f} mm, against the cycle's {large[k] * 1e3:.2f} mm "
-                       f"at {vn:g} m/s), a distinct state and not the hunting cycle (e.g. the "
-                       "contact table's near-centre geometry)")
-    else:
-        k = int(np.flatnonzero(any_lc)[0])
-        vn = float(speeds[k])
-        kind = "supercritical"
-        reason = (f"both disturbances end on the same state at every speed (no hysteresis); "
-                  f"the limit cycle appears at {vn:g} m/s with "
-                  f"{max(small[k], large[k]) * 1e3:.2f} mm and grows with speed "
-                  f"(linear critical speed {ref})")
-        if vl is not None and vn < vl * 0.98:
-            reason += ("; it starts below the linear critical speed because this nonlinear "
-                       "model's small-amplitude behaviour (e.g. the contact table's conicity "
-                       "near the centre) differs from the linear model's")
-    lower = float(speeds[k - 1]) if k > 0 else None
-    return {"nonlinear_critical_speed": vn, "lower_bound": lower, "kind": kind,
-            "reason": reason, "small_oscillation_speed": small_osc}
 
 
 # ---------------------------------------------------------------------------------------------

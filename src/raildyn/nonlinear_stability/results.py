@@ -9,6 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .classification import classify_bifurcation
+
 __all__ = ["BifurcationResult", "RampResult"]
 
 
@@ -78,7 +80,7 @@ class BifurcationResult(_Saved):
         Linear critical speeds (:func:`raildyn.nonlinear_stability.methods.linear_reference`).
     small_oscillation_speed : float or None [m/s]
         Lowest speed of a sustained oscillation below the limit cycle and distinct from it
-        (:func:`raildyn.nonlinear_stability.methods.classify_bifurcation`), None if none.
+        (:func:`raildyn.nonlinear_stability.classification.classify_bifurcation`), None if none.
     """
 
     description: object
@@ -101,7 +103,6 @@ class BifurcationResult(_Saved):
 
     @classmethod
     def from_rows(cls, desc, case, speeds, amps, rows, ref, threshold, decay_rate):
-        from .methods import classify_bifurcation
         amp = np.array([[r["amplitude"] for r in row] for row in rows])
         rate = np.array([[r["growth_rate"] for r in row] for row in rows])
         status = np.array([[r["status"] for r in row] for row in rows], dtype=object)

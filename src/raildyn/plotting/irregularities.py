@@ -65,10 +65,9 @@ def plot_psd(irr, spectrum=None, band=None, fig=None, path: str | Path | None = 
     segment_length : float, optional
         Welch segment length [m] (see :func:`raildyn.track.irregularities.welch_psd`).
     """
-    from ..track.irregularities import welch_psd
     from ..track.spectra import CHANNELS, DEFAULT_BAND, check_band, resolve_spectrum
 
-    omega, psd = welch_psd(irr, segment_length)
+    omega, psd = irr.psd(segment_length)
     keep = omega > 0
     lo, hi = check_band(DEFAULT_BAND if band is None else band)
     fig = _figure(fig, (9.0, 7.0))

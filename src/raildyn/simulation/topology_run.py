@@ -124,7 +124,7 @@ def simulate_topology(description, track, *, speed, alat, t_end, method, output_
     """
     from ..results.simulation import Simulation
     from ..track.spec import check_train_fits
-    from . import _check_output_size, _positive, resolve_speed
+    from .inputs import _check_output_size, _positive, resolve_speed
     from .equilibrium import static_equilibrium
     from .integrate import Events, integrate
     from .topology_output import topology_dataset

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from ..errors import InputError, ModelError
+from .composition import MAX_CARS, check_train_size, expand_composition
 from .schema import (Field, ListOf, MapOf, Table, apply_overrides, read_toml, validate)
 
 __all__ = ["CarType", "RunningGearType", "AirSpringType", "NishimuraAirSpring", "NonlinearData", "InterCarType", "LinearContact",
@@ -28,9 +29,6 @@ __all__ = ["CarType", "RunningGearType", "AirSpringType", "NishimuraAirSpring", 
 # so a set needs at least two cars. The thesis (§5.2.2) asks for five because its recursive
 # equations for y1..y3 and yN-2..yN must not overlap; assembly by elements does not need that.
 MIN_CARS = 2
-# Largest train: 1000 cars are 4003 coordinates (six dense 4003² matrices, 0.8 GB); more
-# cannot be modelled on a workstation in reasonable time or memory (:func:`check_train_size`).
-MAX_CARS = 1000
 
 _pos = dict(minimum=0.0, exclusive_minimum=True)
 _nonneg = dict(minimum=0.0)
@@ -448,49 +446,6 @@ def _parse_rig(raw: Mapping[str, Any], source: str | None) -> Rig:
     opts = ModelOptions(**(d["model"] or {})) if d["model"] else ModelOptions()
     return Rig(name=d["name"], contact=_contact(d["contact"], r["wheels"] == "solid", "contact"),
                options=opts, source=source, raw=raw, **r)
-
-
-def expand_composition(items: list[str], cars: Mapping[str, Any]) -> list[str]:
-    """``["end", "intermediate*11", "end"]`` → the car type of each car, rear to front."""
-    counts: list[tuple[str, int]] = []
-    for i, item in enumerate(items):
-        name, star, count = item.partition("*")
-        name = name.strip()
-        n = 1
-        if star:
-            try:
-                n = int(count.strip()) if count.strip().isdigit() else 0
-            except ValueError:
-                n = 0
-            if n < 1:
-                raise InputError(f"composition[{i}]", f"got {item!r}; a repeat is written "
-                                 "'name*count' with count a whole number >= 1"
-                                 + (" (the count is missing)" if not count.strip() else ""))
-        if name not in cars:
-            raise InputError(f"composition[{i}]", f"car type {name!r} is not defined; "
-                             f"defined car types: {', '.join(sorted(cars))}")
-        counts.append((name, n))
-    check_train_size(sum(n for _, n in counts))
-    return [name for name, n in counts for _ in range(n)]
-
-
-def check_train_size(n_cars: int, path: str = "composition") -> None:
-    """Refuse up front a train too large to build and solve, with the estimate.
-
-    The linear model of N cars has 4 (N + 1) − 1 coordinates and twice as many states; its
-    dense matrices take 8 ndof² bytes each, the dense eigen-analysis ~16 n_states² bytes for
-    the eigenvectors and about 25 n_states³ floating-point operations.
-    """
-    if n_cars <= MAX_CARS:
-        return
-    ndof = 4 * (n_cars + 1) - 1
-    states = 2 * ndof
-    matrices_gb = 6 * 8.0 * ndof ** 2 / 1e9
-    eig_gb = 3 * 16.0 * states ** 2 / 1e9
-    raise InputError(path, f"gives {n_cars} cars: {ndof} coordinates, {states} states, about "
-                     f"{matrices_gb:.3g} GB for the model's matrices and {eig_gb:.3g} GB and "
-                     f"~{25.0 * states ** 3:.2g} floating-point operations for a dense "
-                     f"eigen-analysis; at most {MAX_CARS} cars")
 
 
 def _intercar(name: str, d: Mapping[str, Any]) -> InterCarType:

@@ -5,7 +5,8 @@
     result.to_netcdf("out/s/study.nc"); result.plot("critical_speed")
 """
 
-from .analyses import ANALYSES, Analysis, Output, get_analysis, register_analysis
+from .analyses import ANALYSES, Analysis, Output, register_analysis
+from .catalogue import get_analysis
 from .run import StudyResult, study
 from .spec import Parameter, Study, load_study, parse_study
 

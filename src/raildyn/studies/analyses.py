@@ -31,7 +31,7 @@ from ..errors import InputError
 from ..results.modal import OSCILLATORY_HZ
 from ..spec.schema import Field, Table, validate
 
-__all__ = ["Analysis", "Output", "ANALYSES", "register_analysis", "get_analysis"]
+__all__ = ["Analysis", "Output", "ANALYSES", "register_analysis"]
 
 
 @dataclass(frozen=True)
@@ -90,22 +90,6 @@ def register_analysis(analysis: Analysis) -> Analysis:
         raise ValueError(f"analysis {analysis.name!r} is already registered")
     ANALYSES[analysis.name] = analysis
     return analysis
-
-
-def get_analysis(name: str, path: str = "analysis") -> Analysis:
-    _load_optional()
-    if name not in ANALYSES:
-        raise InputError(path, f"got {name!r}; available analyses: {', '.join(sorted(ANALYSES))}")
-    return ANALYSES[name]
-
-
-def _load_optional() -> None:
-    """Analyses that live with the layer they need (nonlinear simulation) register
-    themselves when that layer is importable."""
-    try:
-        from . import nonlinear  # noqa: F401
-    except ImportError:
-        pass
 
 
 # ----------------------------------------------------------------------------------------------

@@ -1,6 +1,6 @@
 """Where the cases of a study run: in this process, in a local process pool, or on a Dask
-cluster. Every executor calls the same :func:`run_cases` on chunks of cases, so the results do
-not depend on where they ran.
+cluster. Every executor calls the same function on chunks of cases (a study's
+:func:`raildyn.studies.run.run_cases`), so the results do not depend on where they ran.
 
 BLAS threads: a worker that solves many small eigen problems is fastest single-threaded, and
 two workers each starting a multi-threaded BLAS fight for the cores. ``threadpoolctl`` is not a
@@ -16,41 +16,15 @@ from __future__ import annotations
 import ctypes
 import multiprocessing
 import os
-import time
 from contextlib import contextmanager
 from typing import Any, Callable, Iterable, Iterator, Sequence
 
 from ..errors import InputError
 
-__all__ = ["run_cases", "SerialExecutor", "ProcessExecutor", "DaskExecutor", "blas_threads",
+__all__ = ["SerialExecutor", "ProcessExecutor", "DaskExecutor", "blas_threads",
            "make_executor", "BLAS_ENV"]
 
 BLAS_ENV = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
-
-
-def run_cases(task: tuple) -> list[tuple[tuple[int, ...], str, dict, float]]:
-    """Run a chunk of cases. ``task = (train_path, track_path, analysis, options, cases)`` with
-    ``cases`` a list of (index, overrides). Returns (index, status, values, seconds) per case;
-    status is ``"ok"`` or the failure reason (the exception's type and message)."""
-    from ..spec.vehicles import load
-    from .analyses import get_analysis
-    train_path, track_path, analysis_name, options, cases = task
-    analysis = get_analysis(analysis_name)
-    track = None
-    out = []
-    for index, overrides in cases:
-        t0 = time.perf_counter()
-        try:
-            if analysis.needs_track and track is None:
-                from ..track.spec import load_track
-                track = load_track(track_path)
-            system = load(train_path, overrides)
-            values = analysis.run(system, options, track)
-            status = "ok"
-        except Exception as exc:    # a failing case is recorded, never stops the study
-            values, status = {}, f"{type(exc).__name__}: {exc}".strip()
-        out.append((index, status, values, time.perf_counter() - t0))
-    return out
 
 
 def blas_threads() -> int | None:

@@ -1,5 +1,5 @@
-"""Nonlinear study analyses, registered when the study machinery looks an analysis up
-(:func:`raildyn.studies.analyses._load_optional` imports this module).
+"""Nonlinear study analyses, registered on import (:mod:`raildyn.studies.catalogue` imports
+this module).
 
 ``simulation_summary``
     :func:`raildyn.simulate` of the case's train on the study's track at one speed (or target

@@ -21,13 +21,37 @@ from typing import Any, Callable, Mapping
 import numpy as np
 
 from ..errors import InputError
-from .analyses import get_analysis
-from .executors import chunk, make_executor, run_cases
+from .catalogue import get_analysis
+from .executors import chunk, make_executor
 from .spec import Study, load_study
 
 __all__ = ["study", "StudyResult", "Journal", "JOURNAL_NAME"]
 
 JOURNAL_NAME = "journal.jsonl"
+
+
+def run_cases(task: tuple) -> list[tuple[tuple[int, ...], str, dict, float]]:
+    """Run a chunk of cases. ``task = (train_path, track_path, analysis, options, cases)`` with
+    ``cases`` a list of (index, overrides). Returns (index, status, values, seconds) per case;
+    status is ``"ok"`` or the failure reason (the exception's type and message)."""
+    from ..spec.vehicles import load
+    train_path, track_path, analysis_name, options, cases = task
+    analysis = get_analysis(analysis_name)
+    track = None
+    out = []
+    for index, overrides in cases:
+        t0 = time.perf_counter()
+        try:
+            if analysis.needs_track and track is None:
+                from ..track.spec import load_track
+                track = load_track(track_path)
+            system = load(train_path, overrides)
+            values = analysis.run(system, options, track)
+            status = "ok"
+        except Exception as exc:    # a failing case is recorded, never stops the study
+            values, status = {}, f"{type(exc).__name__}: {exc}".strip()
+        out.append((index, status, values, time.perf_counter() - t0))
+    return out
 
 
 def _to_json(value):

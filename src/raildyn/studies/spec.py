@@ -182,7 +182,7 @@ def load_study(path: str | Path) -> Study:
 def parse_study(data: Mapping[str, Any], base_dir: str | Path = ".",
                 source: str | None = None) -> Study:
     """Validate raw TOML data of a study."""
-    from .analyses import get_analysis
+    from .catalogue import get_analysis
 
     raw_options = data.get("analysis", {}) if isinstance(data, Mapping) else {}
     d = validate({k: v for k, v in data.items() if k != "analysis"},

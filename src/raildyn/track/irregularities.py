@@ -158,6 +158,11 @@ class Irregularities:
         mean; the mean is not removed)."""
         return {c: float(np.sqrt(np.mean(np.square(getattr(self, c))))) for c in CHANNELS}
 
+    def psd(self, segment_length: float | None = None):
+        """Welch estimate of each channel's one-sided PSD in Ω: (Ω [rad/m], channel →
+        S(Ω) [m²/(rad/m)]) — :func:`welch_psd`."""
+        return welch_psd(self, segment_length)
+
     def to_dataset(self):
         """The channels as an :class:`xarray.Dataset` over ``distance`` (all in m)."""
         import xarray as xr
