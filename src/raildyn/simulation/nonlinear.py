@@ -47,8 +47,9 @@ from :func:`raildyn.model.assembly.guidance_rows`) — with other laws plugged i
   forces are workless in the reduced equations; they are recovered from the vertical and roll
   rows of the eliminated coordinates w, θ (the multipliers of eq. 5.19): two equations per
   rodal, nonlinear through the creep forces (which depend on N), solved by Newton's method
-  (:func:`_wheel_creep`). A solid axle spins both wheels at V/r_c (r_c the rolling radius of
-  the centred wheelset), independent wheels at V/r_i; the spin creepage uses the rodal roll θ
+  (the wheel–rail forces of :mod:`raildyn.simulation.wheel_rail`, which the topology kernel
+  calls too). A solid axle spins both wheels at V/r_c (r_c the rolling radius of the centred
+  wheelset), independent wheels at V/r_i; the spin creepage uses the rodal roll θ
   (track-frame spin −Ω sin(γs − θ), :func:`~raildyn.contact.creepage.contact_creepages_nb`).
   The table is evaluated by :func:`raildyn.contact.geometry.evaluate_ppoly_uniform_into`, with
   Γw′ and Γθ′ appended as extra cubics for Γ″ (:func:`raildyn.simulation.system.kernel_table`).
@@ -84,13 +85,11 @@ import math
 
 import numba
 
-from ..contact.creep import LAW_IDS, creep_forces_by_id_with_coefficients
-from ..contact.kalker import kalker_coefficients_nb
+from ..contact.creep import LAW_IDS
 from ..model.laws import damper_curve_velocity, nishimura_air_spring
-from ..contact.creepage import contact_creepages_nb
 from ..contact.geometry import evaluate_ppoly_uniform_into
-from ..contact.hertz import hertz_contact_nb
 from ..track.alignment import angles_by_distance_into
+from .wheel_rail import contact_generalised_forces, normal_forces, wheel_contact_state
 
 _ppoly_into = numba.njit(cache=True)(evaluate_ppoly_uniform_into)
 
@@ -173,36 +172,6 @@ def band_solve(B, bw, x):
 
 # ---------------------------------------------------------------------------------------------
 # contact geometry evaluation
-
-@numba.njit(cache=True)
-def _wheel_creep(N, wk, o, mode, law, fp, Estar, Gm, nu, mu, corr, solid):
-    """Creep forces (X, T, M) and Hertz semi-axes (a, b) of one wheel at normal force N.
-
-    ``wk[o:o + 12]`` holds the wheel's γ, r, e, cos γs, sin γs, y_c, ξx, ξy, ξsp and the
-    Hertz semi-axes a, b [m] of its contact at a normal force of 1 N (``o`` = 0 left wheel, 12
-    right), ``wk[24 + 4 o / 12:][:4]`` Kalker's C11, C22, C23, C33 at its a/b. ``mode`` 1
-    (Joly/Kalker, the linear model's contact) uses the constant coefficients f11…f33 of ``fp``
-    and ignores N.
-    """
-    xi = wk[o + 6]
-    eta = wk[o + 7]
-    sp = wk[o + 8]
-    if mode == 0:
-        # Hertz: a, b ∝ N^(1/3) at fixed curvatures, semi-axes at 1 N in wk[o + 9], wk[o + 10]
-        c = N ** (1.0 / 3.0) if N > 0.0 else 0.0
-        ha = wk[o + 9] * c
-        hb = wk[o + 10] * c
-        oc = 24 + (o // 12) * 4
-        X, T, M = creep_forces_by_id_with_coefficients(law, wk[oc], wk[oc + 1], wk[oc + 2],
-                                                       wk[oc + 3], xi, eta, sp, N, ha, hb, Gm,
-                                                       mu, corr, solid == 0)
-        return X, T, M, ha, hb
-    on = 1.0 if law != 0 else 0.0
-    X = -on * fp[15] * xi if solid == 1 else 0.0
-    T = on * (-fp[16] * eta - fp[17] * sp)
-    M = on * (fp[17] * eta - fp[18] * sp)
-    return X, T, M, 0.0, 0.0
-
 
 @numba.njit(cache=True)
 def _kink(s, amp, pos, length):
@@ -657,8 +626,6 @@ def _forces(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, track
             Rt = Ixr * (th2 * ucd * ucd + th1 * uddc + ang[5, j]) - (Mr - b * Fl) - tth
         # per wheel: geometry and creepages (they do not depend on the normal forces)
         for wi in range(2):
-            side = 1.0 if wi == 0 else -1.0
-            o = 12 * wi
             # the wheel's table lookup and its velocities for the creepages; on an
             # irregular track (the rails stand still, the contact point runs along them):
             # - the right wheel's side is looked up at u − y_R;
@@ -679,183 +646,45 @@ def _forces(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, track
                 if wi == 1:
                     gv = gvalR
             if mode == 0:
-                gam = gv[_GL + wi]
-                rr = gv[_RL + wi]
-                ee = gv[_EL + wi]
-                # wheel spin: a solid axle turns both wheels at one rate, V/r_c (r_c the
-                # centred rolling radius), so ξx keeps its Δr/r term; an independent wheel
-                # turns at V/r_i of its own contact (thesis, docs/design.md §5) and has X = 0
-                omega = V / fp[30] if solid == 1 else V / rr
-                xi, eta, sp = contact_creepages_nb(V, ucd_w, psi, psid + ang[1, j], thd, gam,
-                                                   rr, ee, side, omega, wd_w, th)
-                if solid == 0:
-                    xi = 0.0
-                ha1, hb1, p01, dl1 = hertz_contact_nb(1.0, 0.5 * gv[_CXL + wi],
-                                                      0.5 * gv[_CYL + wi], Estar)
-                wk[o + 9] = ha1
-                wk[o + 10] = hb1
-                # Kalker's coefficients depend on a/b only, the same at every normal force
-                # of the Newton iteration below (a, b ∝ N^(1/3)): looked up once per wheel
-                if law != 0:
-                    oc = 24 + 4 * wi
-                    wk[oc], wk[oc + 1], wk[oc + 2], wk[oc + 3] = kalker_coefficients_nb(
-                        ha1 / hb1, nu)
+                gam, rr, ee = gv[_GL + wi], gv[_RL + wi], gv[_EL + wi]
+                cx, cy = gv[_CXL + wi], gv[_CYL + wi]
             else:
-                gam = fp[14] + side * fp[12] * uc_w
-                rr = r0 + side * fp[13] * uc_w
-                ee = e0
-                eta = (ucd_w + r0 * thd) / V - psi
-                sp = (psid + ang[1, j]) / V - side * gam / r0
-                xi = -side * (fp[13] * uc_w / r0 + e0 * (psid + ang[1, j]) / V)
-            gs = side * gam
-            wk[o + 0] = gam
-            wk[o + 1] = rr
-            wk[o + 2] = ee
-            wk[o + 3] = math.cos(gs)
-            wk[o + 4] = math.sin(gs)
-            wk[o + 5] = side * ee
-            wk[o + 6] = xi
-            wk[o + 7] = eta
-            wk[o + 8] = sp
-        # normal forces: vertical and roll balance of the wheel forces N n + T t (eq. 5.19),
-        #   Σ N_i cos γs_i + T_i sin γs_i = Rw,  Σ N_i m_i + T_i l_i = Rt,
-        # m_i = y_c cos γs − r sin γs, l_i = y_c sin γs + r cos γs, with T_i = T_i(N_i) from the
-        # creep law (saturation μN, Hertz a, b ∝ N^(1/3)): Newton's method on (N_L, N_R) (a
-        # fixed-point iteration does not converge in flange contact, where T sin γ is as large
-        # as N cos γ), with the slopes dT/dN of a warm start (consecutive integrator calls, or
-        # the Jacobian's perturbed calls: no extra creep-law call when the start has already
-        # converged) or of a forward difference, then secants. It stops when the correction is
-        # below 1e-14 of the load — a few hundred times the rounding of the residual, and far
-        # below the normal-force changes of the Jacobian's difference steps (1.5e-8 of a
-        # state), which the forces must resolve — and returns the forces evaluated at that
-        # iterate (no re-evaluation after the last, negligible, correction)
-        a11 = wk[3]
-        a12 = wk[15]
-        a21 = wk[5] * wk[3] - wk[1] * wk[4]
-        a22 = wk[17] * wk[15] - wk[13] * wk[16]
-        l1 = wk[5] * wk[4] + wk[1] * wk[3]
-        l2 = wk[17] * wk[16] + wk[13] * wk[15]
-        det = a11 * a22 - a12 * a21
-        have_slope = False
-        dTL = 0.0
-        dTR = 0.0
+                gam = rr = ee = cx = cy = 0.0
+            # wheel spin: a solid axle turns both wheels at one rate, V/r_c (r_c the centred
+            # rolling radius), so ξx keeps its Δr/r term; an independent wheel turns at V/r_i
+            # of its own contact (thesis, docs/design.md §5) and has X = 0
+            wheel_contact_state(wk, wi, mode, law, V, ucd_w, wd_w, uc_w, psi, psid + ang[1, j],
+                                thd, th, gam, rr, ee, cx, cy, fp[30], solid, Estar, nu, r0, e0,
+                                fp[14], fp[12], fp[13])
+        # normal forces from the vertical and roll balance (eq. 5.19, wheel_rail.normal_forces),
+        # started from the Jacobian's unperturbed call (warm 1) or the previous call (warm 2)
         if warm == 1:
-            NL = work[18 + nd, 2 * j]
-            NR = work[18 + nd, 2 * j + 1]
-            dTL = work[21 + nd, 2 * j]
-            dTR = work[21 + nd, 2 * j + 1]
-            have_slope = True
+            start = True
+            NL0 = work[18 + nd, 2 * j]
+            NR0 = work[18 + nd, 2 * j + 1]
+            dTL0 = work[21 + nd, 2 * j]
+            dTR0 = work[21 + nd, 2 * j + 1]
         elif warm == 2 and work[19 + nd, 2 * j] > 0.0 and work[19 + nd, 2 * j + 1] > 0.0:
-            NL = work[19 + nd, 2 * j]
-            NR = work[19 + nd, 2 * j + 1]
-            dTL = work[20 + nd, 2 * j]
-            dTR = work[20 + nd, 2 * j + 1]
-            have_slope = True
+            start = True
+            NL0 = work[19 + nd, 2 * j]
+            NR0 = work[19 + nd, 2 * j + 1]
+            dTL0 = work[20 + nd, 2 * j]
+            dTR0 = work[20 + nd, 2 * j + 1]
         else:
-            NL = (Rw * a22 - a12 * Rt) / det
-            NR = (a11 * Rt - a21 * Rw) / det
-        scale = abs(Rw) + 1.0
-        hL = 1e-7 * scale
-        NLo = 0.0
-        NRo = 0.0
-        TLo = 0.0
-        TRo = 0.0
-        settled = False
-        for it in range(30):
-            XL, TL, ML, haL, hbL = _wheel_creep(NL, wk, 0, mode, law, fp, Estar, Gm, nu, mu,
-                                                corr, solid)
-            XR, TR, MR, haR, hbR = _wheel_creep(NR, wk, 12, mode, law, fp, Estar, Gm, nu, mu,
-                                                corr, solid)
-            f1 = a11 * NL + a12 * NR + wk[4] * TL + wk[16] * TR - Rw
-            f2 = a21 * NL + a22 * NR + l1 * TL + l2 * TR - Rt
-            if mode == 1 or law == 0:
-                # T does not depend on N: one exact step, then the forces (and, with the
-                # Hertz contact, the semi-axes) at the solution
-                if it == 1:
-                    settled = True
-                    break
-                NL -= (f1 * a22 - a12 * f2) / det
-                NR -= (a11 * f2 - a21 * f1) / det
-                continue
-            # dT/dN: the warm start's slope, or a forward difference; then the secant through
-            # the last two iterates when they are far enough apart to be accurate (else the
-            # last slope: the correction is then already tiny)
-            if not have_slope:
-                dTL = 0.0
-                if NL + hL > 0.0:
-                    dTL = (_wheel_creep(NL + hL, wk, 0, mode, law, fp, Estar, Gm, nu, mu,
-                                        corr, solid)[1] - TL) / hL
-                dTR = 0.0
-                if NR + hL > 0.0:
-                    dTR = (_wheel_creep(NR + hL, wk, 12, mode, law, fp, Estar, Gm, nu, mu,
-                                        corr, solid)[1] - TR) / hL
-                have_slope = True
-            elif it > 0:
-                if abs(NL - NLo) > hL:
-                    dTL = (TL - TLo) / (NL - NLo)
-                if abs(NR - NRo) > hL:
-                    dTR = (TR - TRo) / (NR - NRo)
-            j11 = a11 + wk[4] * dTL
-            j12 = a12 + wk[16] * dTR
-            j21 = a21 + l1 * dTL
-            j22 = a22 + l2 * dTR
-            dj = j11 * j22 - j12 * j21
-            dNL = (f1 * j22 - j12 * f2) / dj
-            dNR = (j11 * f2 - j21 * f1) / dj
-            if abs(dNL) + abs(dNR) < 1e-14 * scale:
-                settled = True
-                break
-            NLo, NRo, TLo, TRo = NL, NR, TL, TR
-            NL -= dNL
-            NR -= dNR
-        if not settled:
-            # iteration cap reached (not seen in practice): forces at the last iterate, so
-            # that N, the forces and the semi-axes stay consistent
-            XL, TL, ML, haL, hbL = _wheel_creep(NL, wk, 0, mode, law, fp, Estar, Gm, nu, mu,
-                                                corr, solid)
-            XR, TR, MR, haR, hbR = _wheel_creep(NR, wk, 12, mode, law, fp, Estar, Gm, nu, mu,
-                                                corr, solid)
+            start = False
+            NL0 = NR0 = dTL0 = dTR0 = 0.0
+        (NL, NR, dTL, dTR, XL, TL, ML, haL, hbL, XR, TR, MR, haR, hbR) = normal_forces(
+            wk, Rw, Rt, start, NL0, NR0, dTL0, dTR0, mode, law, Gm, mu, corr, fp[15], fp[16],
+            fp[17], fp[18], solid, 0)
         work[19 + nd, 2 * j] = NL
         work[19 + nd, 2 * j + 1] = NR
         work[20 + nd, 2 * j] = dTL
         work[20 + nd, 2 * j + 1] = dTR
         # generalised forces of the creep forces (virtual work along the slip velocities)
-        qu = 0.0
-        qpsi = 0.0
-        for wi in range(2):
-            side = 1.0 if wi == 0 else -1.0
-            o = 12 * wi
-            Xw = XL if wi == 0 else XR
-            Tw = TL if wi == 0 else TR
-            Mw = ML if wi == 0 else MR
-            Nw = NL if wi == 0 else NR
-            if Nw < 0.0:
-                nlift += 1
-            rr = wk[o + 1]
-            cg = wk[o + 3]
-            sg = wk[o + 4]
-            yc = wk[o + 5]
-            if mode == 0:
-                qu += Tw * (cg * (1.0 + rr * th1) + sg * (w1 + yc * th1))
-                qpsi += -yc * Xw + Mw * cg
-            else:
-                qu += Tw
-                qpsi += -yc * Xw + Mw
-            if want_diag != 0:
-                Fy = -Nw * sg + Tw * cg
-                Fz_w = Nw * cg + Tw * sg
-                diag_w[j, wi, 0] = Fz_w
-                diag_w[j, wi, 1] = -side * Fy
-                diag_w[j, wi, 2] = Nw
-                diag_w[j, wi, 3] = wk[o]
-                diag_w[j, wi, 4] = wk[o + 6]
-                diag_w[j, wi, 5] = wk[o + 7]
-                diag_w[j, wi, 6] = wk[o + 8]
-                diag_w[j, wi, 7] = Xw
-                diag_w[j, wi, 8] = Tw
-                diag_w[j, wi, 9] = Mw
-                diag_w[j, wi, 10] = haL if wi == 0 else haR
-                diag_w[j, wi, 11] = hbL if wi == 0 else hbR
+        qu, qpsi, nl_j = contact_generalised_forces(wk, mode, th1, w1, 0.0, 0.0, NL, NR, XL, TL,
+                                                    ML, haL, hbL, XR, TR, MR, haR, hbR,
+                                                    want_diag, diag_w, j)
+        nlift += nl_j
         if want_diag != 0:
             diag_r[j, 0] = w
             diag_r[j, 1] = th

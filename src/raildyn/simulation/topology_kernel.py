@@ -35,13 +35,12 @@ convention), elsewhere into the track.
 
 Wheel–rail contact
 ------------------
-Per contact body, the Talgo kernel's per-running-gear contact code, copied once here
-(:func:`_contact_forces`; factoring it out of the Talgo kernel would have changed that
-kernel's compiled code paths): normal forces from the vertical and roll rows of the
-eliminated z, φ as multipliers, creepages (:func:`raildyn.contact.creepage.contact_creepages_nb`),
-Hertz ellipse, the creep law by number (``raildyn.contact.creep.LAW_IDS``), solid axle
-(spin V/r_c, longitudinal creep) or independent wheels (X = 0), solved by the same Newton
-iteration on the two normal forces.
+Per contact body (:func:`_contact_forces`), the wheel–rail forces of
+:mod:`raildyn.simulation.wheel_rail`, which the Talgo kernel calls too: normal forces from the
+vertical and roll rows of the eliminated z, φ as multipliers, creepages
+(:func:`raildyn.contact.creepage.contact_creepages_nb`), Hertz ellipse, the creep law by number
+(``raildyn.contact.creep.LAW_IDS``), solid axle (spin V/r_c, longitudinal creep) or
+independent wheels (X = 0), solved by a Newton iteration on the two normal forces.
 
 Track frames (curves and transitions)
 -------------------------------------
@@ -113,13 +112,6 @@ import numba
 from numba.core import types
 from numba.experimental import structref
 
-from ..contact.creep import (
-    creep_forces_by_id_with_coefficients,
-    saturate_johnson_vermeulen,
-)
-from ..contact.creepage import contact_creepages_nb
-from ..contact.hertz import hertz_contact_nb
-from ..contact.kalker import kalker_coefficients_nb
 from ..model.kind_laws import LAW_STAMP, element_law
 from ..track.alignment import angles_by_distance_into
 from .nonlinear import (
@@ -129,6 +121,7 @@ from .nonlinear import (
     band_solve,
     irregular_contact_geometry,
 )
+from .wheel_rail import contact_generalised_forces, normal_forces, wheel_contact_state
 
 __all__ = ["DIAG_BODY", "DIAG_WHEEL", "LAYOUT", "KernelData", "KernelStruct",
            "diagnostics_pass", "jacobian", "kernel_struct", "record", "rhs"]
@@ -332,52 +325,6 @@ def kernel_struct(data: KernelData) -> KernelStruct:
     if tuple(names) != tuple(getattr(data, "_fields", ())):
         raise ValueError("kernel data fields differ from LAYOUT")
     return KernelStruct(*[getattr(data, n) for n in names])
-
-
-@numba.njit(cache=True)
-def _wheel_creep(N, wk, o, mode, law, shear, mu, corr, f11, f22, f23, f33, solid, jsat):
-    """Creep forces (X, T, M) and Hertz semi-axes (a, b) of one wheel at normal force N (the
-    Talgo kernel's ``_wheel_creep`` with named arguments): ``wk[o:o + 12]`` the wheel's
-    geometry and creepages, ``wk[24 + 4 o / 12:][:4]`` Kalker's C11 … C33. ``jsat`` 1: Joly's
-    forces saturated (:func:`_joly_saturated`)."""
-    xi = wk[o + 6]
-    eta = wk[o + 7]
-    sp = wk[o + 8]
-    if mode == 0:
-        c = N ** (1.0 / 3.0) if N > 0.0 else 0.0
-        ha = wk[o + 9] * c
-        hb = wk[o + 10] * c
-        oc = 24 + (o // 12) * 4
-        X, T, M = creep_forces_by_id_with_coefficients(law, wk[oc], wk[oc + 1], wk[oc + 2],
-                                                       wk[oc + 3], xi, eta, sp, N, ha, hb,
-                                                       shear, mu, corr, solid == 0)
-        return X, T, M, ha, hb
-    on = 1.0 if law != 0 else 0.0
-    if jsat == 1 and (law == 2 or law == 3):
-        return _joly_saturated(law, xi, eta, sp, N, f11, f22, f23, f33, mu, solid)
-    X = -on * f11 * xi if solid == 1 else 0.0
-    T = on * (-f22 * eta - f23 * sp)
-    M = on * (f23 * eta - f33 * sp)
-    return X, T, M, 0.0, 0.0
-
-
-@numba.njit(cache=True)
-def _joly_saturated(law, xi, eta, sp, N, f11, f22, f23, f33, mu, solid):
-    """Joly contact with the linear Kalker forces saturated at μN by the Johnson–Vermeulen
-    curve |F| = μN (1 − (1 − β)³), β = |F_lin| / (3 μN) (:func:`raildyn.contact.creep.
-    saturate_johnson_vermeulen` with a b G = 1, so that the creepage-force product is the
-    linear force itself): law 2 (Johnson–Vermeulen) saturates the longitudinal and the
-    lateral creepage forces and adds the spin's f23 term unsaturated, law 3
-    (Shen–Hedrick–Elkins) saturates the lateral force with its spin term. No force without
-    contact (N ≤ 0)."""
-    if N <= 0.0:
-        return 0.0, 0.0, 0.0, 0.0, 0.0
-    ex = f11 * xi if solid == 1 else 0.0
-    ty = f22 * eta + f23 * sp if law == 3 else f22 * eta
-    sx, sy = saturate_johnson_vermeulen(ex, ty, N, 1.0, 1.0, 1.0, mu)
-    if law == 2:
-        sy -= f23 * sp
-    return sx, sy, f23 * eta - f33 * sp, 0.0, 0.0
 
 
 @numba.njit(cache=True, inline="always")
@@ -771,7 +718,7 @@ def _forces(t, x, D, static, want_diag, xdot):
 @numba.njit(cache=True, inline="always")
 def _contact_forces(t, D, c, want_diag, xdot, static):
     """Contact body c: the generalised forces of its eliminated z, φ and of the wheel–rail
-    forces (the Talgo kernel's per-rodal contact code, module docstring)."""
+    forces (:mod:`raildyn.simulation.wheel_rail`, the Talgo kernel's too; module docstring)."""
     V = _speed(D, t)[0]
     g = D.gravity
     bi = D.ct_body[c]
@@ -852,159 +799,29 @@ def _contact_forces(t, D, c, want_diag, xdot, static):
         Rt = Ixr * (rl[1] + th1 * uddc) - (F[ir] + Fr[ir])
     wk = D.w_wk
     for wi in range(2):
-        side = 1.0 if wi == 0 else -1.0
-        o = 12 * wi
         # on the rails (_rail_geometry): the wheel's lateral velocity, its rail's vertical
         # rate subtracted (ẇ − ż_i) and its own table lookup u − y_i
         ud_w = rl[2] if rails else ud
         wd_w = wd - rl[3 + wi] if rails else wd
         u_w = rl[5 + wi] if rails else u
-        if D.mode == 0:
-            # this body's table row, kept by the geometry pass (w_ct[c, 8:]: _KEEP columns)
-            gam = ct[8 + wi]
-            rr = ct[10 + wi]
-            ee = ct[12 + wi]
-            omega = V / D.spin_radius if solid == 1 else V / rr
-            xi, eta, sp = contact_creepages_nb(V, ud_w, psi, psid + azd, thd, gam, rr, ee,
-                                               side, omega, wd_w, th)
-            if solid == 0:
-                xi = 0.0
-            ha1, hb1, _, _ = hertz_contact_nb(1.0, 0.5 * ct[14 + wi],
-                                                  0.5 * ct[16 + wi], D.estar)
-            wk[o + 9] = ha1
-            wk[o + 10] = hb1
-            if D.creep_law != 0:
-                oc = 24 + 4 * wi
-                wk[oc], wk[oc + 1], wk[oc + 2], wk[oc + 3] = kalker_coefficients_nb(
-                    ha1 / hb1, D.poisson)
-        else:
-            gam = D.gamma0 + side * D.gamma_slope * u_w
-            rr = D.r0 + side * D.conicity * u_w
-            ee = D.e0
-            eta = (ud_w + D.r0 * thd) / V - psi
-            sp = (psid + azd) / V - side * gam / D.r0
-            xi = -side * (D.conicity * u_w / D.r0 + D.e0 * (psid + azd) / V)
-        gs = side * gam
-        wk[o + 0] = gam
-        wk[o + 1] = rr
-        wk[o + 2] = ee
-        wk[o + 3] = math.cos(gs)
-        wk[o + 4] = math.sin(gs)
-        wk[o + 5] = side * ee
-        wk[o + 6] = xi
-        wk[o + 7] = eta
-        wk[o + 8] = sp
-    # normal forces: Newton on (N_L, N_R) as the Talgo kernel (nonlinear._forces)
-    cp = (D.mode, D.creep_law, D.shear, D.mu, D.correction, D.f11, D.f22, D.f23, D.f33, solid,
-          D.joly_saturation)
-    a11 = wk[3]
-    a12 = wk[15]
-    a21 = wk[5] * wk[3] - wk[1] * wk[4]
-    a22 = wk[17] * wk[15] - wk[13] * wk[16]
-    l1 = wk[5] * wk[4] + wk[1] * wk[3]
-    l2 = wk[17] * wk[16] + wk[13] * wk[15]
-    det = a11 * a22 - a12 * a21
-    have_slope = False
-    dTL = 0.0
-    dTR = 0.0
-    if D.w_N[c, 0] > 0.0 and D.w_N[c, 1] > 0.0:
-        NL = D.w_N[c, 0]
-        NR = D.w_N[c, 1]
-        dTL = D.w_dT[c, 0]
-        dTR = D.w_dT[c, 1]
-        have_slope = True
-    else:
-        NL = (Rw * a22 - a12 * Rt) / det
-        NR = (a11 * Rt - a21 * Rw) / det
-    scale = abs(Rw) + 1.0
-    hL = 1e-7 * scale
-    NLo = 0.0
-    NRo = 0.0
-    TLo = 0.0
-    TRo = 0.0
-    settled = False
-    XL = TL = ML = haL = hbL = 0.0
-    XR = TR = MR = haR = hbR = 0.0
-    for it in range(30):
-        XL, TL, ML, haL, hbL = _wheel_creep(NL, wk, 0, *cp)
-        XR, TR, MR, haR, hbR = _wheel_creep(NR, wk, 12, *cp)
-        f1 = a11 * NL + a12 * NR + wk[4] * TL + wk[16] * TR - Rw
-        f2 = a21 * NL + a22 * NR + l1 * TL + l2 * TR - Rt
-        if (D.mode == 1 and not (D.joly_saturation == 1 and D.creep_law in (2, 3))) \
-                or D.creep_law == 0:
-            if it == 1:
-                settled = True
-                break
-            NL -= (f1 * a22 - a12 * f2) / det
-            NR -= (a11 * f2 - a21 * f1) / det
-            continue
-        if not have_slope:
-            dTL = 0.0
-            if NL + hL > 0.0:
-                dTL = (_wheel_creep(NL + hL, wk, 0, *cp)[1] - TL) / hL
-            dTR = 0.0
-            if NR + hL > 0.0:
-                dTR = (_wheel_creep(NR + hL, wk, 12, *cp)[1] - TR) / hL
-            have_slope = True
-        elif it > 0:
-            if abs(NL - NLo) > hL:
-                dTL = (TL - TLo) / (NL - NLo)
-            if abs(NR - NRo) > hL:
-                dTR = (TR - TRo) / (NR - NRo)
-        j11 = a11 + wk[4] * dTL
-        j12 = a12 + wk[16] * dTR
-        j21 = a21 + l1 * dTL
-        j22 = a22 + l2 * dTR
-        dj = j11 * j22 - j12 * j21
-        dNL = (f1 * j22 - j12 * f2) / dj
-        dNR = (j11 * f2 - j21 * f1) / dj
-        if abs(dNL) + abs(dNR) < 1e-14 * scale:
-            settled = True
-            break
-        NLo, NRo, TLo, TRo = NL, NR, TL, TR
-        NL -= dNL
-        NR -= dNR
-    if not settled:
-        XL, TL, ML, haL, hbL = _wheel_creep(NL, wk, 0, *cp)
-        XR, TR, MR, haR, hbR = _wheel_creep(NR, wk, 12, *cp)
+        # this body's table row, kept by the geometry pass (w_ct[c, 8:]: _KEEP columns)
+        wheel_contact_state(wk, wi, D.mode, D.creep_law, V, ud_w, wd_w, u_w, psi, psid + azd,
+                            thd, th, ct[8 + wi], ct[10 + wi], ct[12 + wi], ct[14 + wi],
+                            ct[16 + wi], D.spin_radius, solid, D.estar, D.poisson, D.r0, D.e0,
+                            D.gamma0, D.gamma_slope, D.conicity)
+    # normal forces (wheel_rail.normal_forces), started from this body's previous call
+    warm = D.w_N[c, 0] > 0.0 and D.w_N[c, 1] > 0.0
+    (NL, NR, dTL, dTR, XL, TL, ML, haL, hbL, XR, TR, MR, haR, hbR) = normal_forces(
+        wk, Rw, Rt, warm, D.w_N[c, 0], D.w_N[c, 1], D.w_dT[c, 0], D.w_dT[c, 1], D.mode,
+        D.creep_law, D.shear, D.mu, D.correction, D.f11, D.f22, D.f23, D.f33, solid,
+        D.joly_saturation)
     D.w_N[c, 0] = NL
     D.w_N[c, 1] = NR
     D.w_dT[c, 0] = dTL
     D.w_dT[c, 1] = dTR
-    nlift = 0
-    for wi in range(2):
-        side = 1.0 if wi == 0 else -1.0
-        o = 12 * wi
-        Xw = XL if wi == 0 else XR
-        Tw = TL if wi == 0 else TR
-        Mw = ML if wi == 0 else MR
-        Nw = NL if wi == 0 else NR
-        if Nw < 0.0:
-            nlift += 1
-        rr = wk[o + 1]
-        cg = wk[o + 3]
-        sg = wk[o + 4]
-        yc = wk[o + 5]
-        if D.mode == 0:
-            qu += Tw * (cg * (1.0 + rr * th1) + sg * (w1 + yc * th1))
-            qpsi += -yc * Xw + Mw * cg
-        else:
-            qu += Tw
-            qpsi += -yc * Xw + Mw
-        if want_diag != 0:
-            Fy = -Nw * sg + Tw * cg
-            D.diag_w[c, wi, 0] = Nw * cg + Tw * sg
-            D.diag_w[c, wi, 1] = -side * Fy
-            D.diag_w[c, wi, 2] = Nw
-            D.diag_w[c, wi, 3] = wk[o]
-            D.diag_w[c, wi, 4] = wk[o + 6]
-            D.diag_w[c, wi, 5] = wk[o + 7]
-            D.diag_w[c, wi, 6] = wk[o + 8]
-            D.diag_w[c, wi, 7] = Xw
-            D.diag_w[c, wi, 8] = Tw
-            D.diag_w[c, wi, 9] = Mw
-            D.diag_w[c, wi, 10] = haL if wi == 0 else haR
-            D.diag_w[c, wi, 11] = hbL if wi == 0 else hbR
+    qu, qpsi, nlift = contact_generalised_forces(wk, D.mode, th1, w1, qu, qpsi, NL, NR, XL, TL,
+                                                 ML, haL, hbL, XR, TR, MR, haR, hbR, want_diag,
+                                                 D.diag_w, c)
     if want_diag != 0:
         ax = ang[3, p]
         D.diag_r[c, 0] = w
