@@ -53,3 +53,23 @@ def test_bad_parameter():
         eigenvalue_sensitivity(desc, ["cars.nope.mass"], 50.0)
     with pytest.raises(InputError, match="numeric"):
         eigenvalue_sensitivity(desc, ["cars.end.suspension"], 50.0)
+
+
+def test_an_integer_mode_is_the_row_of_the_modes_table():
+    """``mode=k`` is row #k of ``raildyn modes FILE --speed V`` (one line per conjugate pair,
+    ω ≥ 0); a row number out of range names the field and the range. (It was an index into
+    the descriptor pencil's unsorted eigenvalues: --mode 7 of the 5-car set at 30 m/s gave a
+    negative-frequency eigenvalue, the conjugate of table row 26.)"""
+    desc = raildyn.load(EXAMPLES / "talgo_like_5.toml")
+    m = raildyn.modes(desc, 30.0)
+    rows = m.oscillatory()
+    for k in (1, 7, 8, 26):
+        r = eigenvalue_sensitivity(desc, ["contact.f22"], 30.0, mode=k)
+        target = m.eigenvalues[rows[k - 1]]
+        assert abs(r.eigenvalue - target) <= 1e-8 * abs(target), (k, r.eigenvalue, target)
+        assert r.eigenvalue.imag >= 0.0
+        assert r.label == m.labels[rows[k - 1]]
+    for bad in (0, rows.size + 1):
+        with pytest.raises(InputError, match=rf"mode.*got {bad}; expected a row number "
+                                             rf"1\.\.{rows.size}"):
+            eigenvalue_sensitivity(desc, ["contact.f22"], 30.0, mode=bad)

@@ -17,7 +17,8 @@ def register(sub) -> None:
                         "intercar_types.standard.yaw_damping")
     p.add_argument("--mode", default="least_damped",
                    help="least_damped (default), least_damped_oscillatory, max_real_part, "
-                        "or an eigenvalue index")
+                        "or the mode's row number (#) in the table of "
+                        "'raildyn modes FILE --speed V'")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     add_overrides(p)
     p.set_defaults(func=run, out=None)

@@ -115,11 +115,23 @@ def _get(raw: Mapping[str, Any], dotted: str):
     return float(node)
 
 
+def _table_row(model: Model, speed: float, lam: np.ndarray, row: int) -> int:
+    """The index in ``lam`` of row ``row`` (1-based) of the modes table at this speed
+    (:meth:`raildyn.results.modal.ModalResult.table`: one line per conjugate pair, ω ≥ 0)."""
+    from .modal import modes
+    m = modes(model, speed)
+    rows = m.oscillatory()
+    if isinstance(row, bool) or not 1 <= row <= rows.size:
+        raise InputError("mode", f"got {row!r}; expected a row number 1..{rows.size} of the "
+                         f"modes table at {speed:g} m/s (raildyn modes FILE --speed "
+                         f"{speed:g}), or 'least_damped', 'least_damped_oscillatory', "
+                         "'max_real_part'")
+    target = m.eigenvalues[rows[row - 1]]
+    finite = np.where(np.isfinite(lam), lam, np.inf)
+    return int(np.argmin(np.abs(finite - target)))
+
+
 def _select(lam: np.ndarray, mode) -> int:
-    if isinstance(mode, (int, np.integer)):
-        if not 0 <= mode < lam.size:
-            raise InputError("mode", f"got {mode}; expected 0..{lam.size - 1}")
-        return int(mode)
     mag = np.abs(lam)
     zeta = -lam.real / np.where(mag > 0, mag, 1.0)
     if mode == "least_damped":
@@ -149,8 +161,9 @@ def eigenvalue_sensitivity(description, parameters: Sequence[str], speed: float,
     speed : float
         V [m/s].
     mode : int or str
-        Eigenvalue index (in the order of ``numpy.linalg.eig`` of the descriptor pencil), or
-        ``"least_damped"`` (least damping ratio, ω ≥ 0), ``"least_damped_oscillatory"``,
+        The row number (1, 2, …) of the mode in the modes table at this speed
+        (``raildyn modes FILE --speed V``, :meth:`raildyn.results.modal.ModalResult.table`),
+        or ``"least_damped"`` (least damping ratio, ω ≥ 0), ``"least_damped_oscillatory"``,
         ``"max_real_part"``.
     rel_step : float
         ε of the central difference of the matrices (absolute step ε when p = 0).
@@ -164,7 +177,8 @@ def eigenvalue_sensitivity(description, parameters: Sequence[str], speed: float,
     model = assemble(description)
     e, f = descriptor_matrices(model, v)
     lam, left, right = scipy.linalg.eig(f, e, left=True, right=True)
-    i = _select(lam, mode)
+    i = (_table_row(model, v, lam, mode) if isinstance(mode, (int, np.integer))
+         else _select(lam, mode))
     x, y, s = right[:, i], left[:, i], lam[i]
     gap = np.abs(np.delete(lam, i) - s).min() if lam.size > 1 else np.inf
     if gap < 1e-8 * max(1.0, abs(s)):
