@@ -66,6 +66,12 @@ def test_critical_speed_study_records_status_and_nan(tmp_path):
     out = res.to_json_dict()
     assert out["results"]["critical_speed"] == [ref.critical_speed]
     json.dumps(out, allow_nan=False)
+    # the text table gives each output's unit and says what a NaN of a case that ran means
+    table = res.table()
+    assert "critical_speed [m/s]" in table and "min_damping_ratio [1]" in table
+    if ref.critical_speed is None:
+        assert "nan in critical_speed: linear critical speed" in table
+        assert "NaN when none" in table
 
 
 def test_failing_case_is_recorded_and_does_not_stop_the_study(tmp_path):

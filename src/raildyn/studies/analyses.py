@@ -215,7 +215,8 @@ register_analysis(Analysis(
              "unstable_mode": Output("", "label of the mode that is unstable", kind="str"),
              "oscillatory_critical_speed": Output(
                  "m/s", "first speed at which an oscillatory mode becomes unstable (hunting or "
-                 "snaking onset), also when an aperiodic divergence hides the critical speed"),
+                 "snaking onset), also when an aperiodic divergence hides the critical speed "
+                 "(NaN when no oscillatory mode becomes unstable in the speed range)"),
              "oscillatory_unstable_mode": Output("", "label of that oscillatory mode",
                                                  kind="str"),
              **_SUMMARY_OUTPUTS,

@@ -258,7 +258,9 @@ class StudyResult:
         words = [n for n, o in analysis.outputs.items() if not o.dims and o.kind == "str"]
         shown = [name] if name else scalar[:1] + words[:1] + scalar[1:4]
         st = self.study
-        heads = [p.path.split(".")[-1] for p in st.parameters] + shown + ["status"]
+        heads = ([p.path.split(".")[-1] for p in st.parameters]
+                 + [f"{n} [{analysis.outputs[n].units}]" if analysis.outputs[n].units else n
+                    for n in shown] + ["status"])
         width = [max(12, len(h)) for h in heads]
         for k, n in enumerate(shown, start=len(st.parameters)):
             if n in words:
@@ -268,16 +270,21 @@ class StudyResult:
                  f"{st.n_cases - self.computed} from the journal, {self.n_failed} failed) "
                  f"in {self.elapsed:.1f} s on {self.executor}",
                  "  ".join(f"{h:>{w}}" for h, w in zip(heads, width))]
+        with_nan = set()
         for (idx, ov) in st.cases()[:limit]:
             status, values, _ = self.records.get(idx, ("not run", {}, 0))
             cells = [f"{ov.get(p.path, p.base):{w}.4g}" for p, w in zip(st.parameters, width)]
             for n, w in zip(shown, width[len(st.parameters):]):
                 v = values.get(n, np.nan)
+                if not isinstance(v, str) and status == "ok" and not np.isfinite(float(v)):
+                    with_nan.add(n)
                 cells.append(f"{v:>{w}}" if isinstance(v, str) else f"{float(v):{w}.4g}")
             cells.append(status if len(status) < 60 else status[:57] + "...")
             lines.append("  ".join(cells))
         if st.n_cases > limit:
             lines.append(f"... {st.n_cases - limit} more cases (see the NetCDF / --json)")
+        # a NaN in a case that ran says something: what, from the output's own description
+        lines += [f"nan in {n}: {analysis.outputs[n].doc}" for n in shown if n in with_nan]
         return "\n".join(lines)
 
     def plot(self, name: str = "min_damping_ratio", **kwargs):
