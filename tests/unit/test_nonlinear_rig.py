@@ -162,3 +162,27 @@ def test_simulation_summary_records_the_maxima():
     assert out["simulation_status"] == "completed" and out["speed_run"] == 40.0
     assert 0.0 < out["y_over_q"] < 0.1
     assert out["sum_y_N"] < 1.0 and out["carbody_lateral_acc"] < 1e-6
+
+
+def test_an_onset_at_the_lowest_speed_run_is_said_to_be_at_or_below_it():
+    v = np.array([60.0, 70.0, 80.0])
+    a = np.array([2e-3, 3e-3, 4e-3])
+    c = classify_bifurcation(v, a, a, a > 1e-4, a > 1e-4, 100.0)
+    assert c["nonlinear_critical_speed"] == 60.0 and c["lower_bound"] is None
+    assert "60 m/s is the lowest speed run, so the onset is at or below it" in c["reason"]
+    c = classify_bifurcation(v, 0 * a, a, a < 0, a > 1e-4, 100.0)      # subcritical too
+    assert "is the lowest speed run" in c["reason"]
+    c = classify_bifurcation(v, np.r_[0, a[1:]], np.r_[0, a[1:]], np.r_[0, a[1:]] > 1e-4,
+                             np.r_[0, a[1:]] > 1e-4, 100.0)
+    assert "lowest speed run" not in c["reason"]
+
+
+def test_results_name_the_creep_law_the_runs_used():
+    from types import SimpleNamespace
+
+    from raildyn.nonlinear_stability.results import creep_law_name
+    ex = Path(__file__).resolve().parents[2] / "examples"
+    rig, train = raildyn.load(ex / "wheelset_rig.toml"), raildyn.load(ex / "talgo_like_5.toml")
+    assert creep_law_name(rig, SimpleNamespace(creep_law=None)) == "shen-hedrick-elkins"
+    assert creep_law_name(train, SimpleNamespace(creep_law=None)) == train.nonlinear.creep_law
+    assert creep_law_name(train, SimpleNamespace(creep_law="polach")) == "polach"

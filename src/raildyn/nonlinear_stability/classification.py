@@ -110,5 +110,8 @@ def classify_bifurcation(speeds, small, large, sustained_small, sustained_large,
                        "model's small-amplitude behaviour (e.g. the contact table's conicity "
                        "near the centre) differs from the linear model's")
     lower = float(speeds[k - 1]) if k > 0 else None
+    if k == 0:
+        reason += (f"; {vn:g} m/s is the lowest speed run, so the onset is at or below it: "
+                   "run lower speeds to find it")
     return {"nonlinear_critical_speed": vn, "lower_bound": lower, "kind": kind,
             "reason": reason, "small_oscillation_speed": small_osc}

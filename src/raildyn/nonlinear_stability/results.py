@@ -31,10 +31,22 @@ def _ref_lines(ref) -> list[str]:
     return lines
 
 
+def creep_law_name(desc, case) -> str:
+    """The creep law the runs used: the one asked for, else the description's ``[nonlinear]``
+    one, else the rig's default (a rig file has no ``[nonlinear]`` table)."""
+    if case.creep_law:
+        return str(case.creep_law)
+    nl = getattr(desc, "nonlinear", None)
+    if nl is not None and getattr(nl, "creep_law", None):
+        return str(nl.creep_law)
+    from ..simulation.rig import RigSystem
+    return RigSystem.__dataclass_fields__["creep_law"].default
+
+
 def _model_attrs(desc, case) -> dict:
     return {"system": getattr(desc, "name", ""), "source": getattr(desc, "source", "") or "",
             "kind": "rig" if type(desc).__name__ == "Rig" else "train",
-            "contact": case.contact, "creep_law": case.creep_law or "default"}
+            "contact": case.contact, "creep_law": creep_law_name(desc, case)}
 
 
 class _Saved:
@@ -124,13 +136,15 @@ class BifurcationResult(_Saved):
 
     def summary(self) -> str:
         lines = [f"bifurcation diagram: {self.description.name} ({self.case.contact} contact, "
-                 f"creep law {self.case.creep_law or 'default'}), {self.case.t_end:g} s per run",
-                 f"{'speed m/s':>10} {'A small mm':>11} {'A large mm':>11}  sustained  status"]
+                 f"creep law {creep_law_name(self.description, self.case)}), "
+                 f"{self.case.t_end:g} s per run",
+                 f"{'V [m/s]':>10} {'A small [mm]':>12} {'A large [mm]':>12}  sustained  "
+                 "status"]
         for i, v in enumerate(self.speeds):
             s = "/".join("yes" if x else "no" for x in self.sustained[i])
             st = "/".join(str(x) for x in self.status[i])
-            lines.append(f"{v:10.2f} {self.amplitude[i, 0] * 1e3:11.3f} "
-                         f"{self.amplitude[i, 1] * 1e3:11.3f}  {s:>9}  {st}")
+            lines.append(f"{v:10.2f} {self.amplitude[i, 0] * 1e3:12.3f} "
+                         f"{self.amplitude[i, 1] * 1e3:12.3f}  {s:>9}  {st}")
         vn = self.nonlinear_critical_speed
         lines.append("nonlinear critical speed: " + (
             f"{vn:.2f} m/s" + (self._below() if self.lower_bound is not None
