@@ -85,6 +85,8 @@ def test_modes_out_writes_netcdf_and_figures(tmp_path, capsys):
     (["modes", "nope.toml", "--speed", "10"], "file not found"),
     (["modes", str(EXAMPLES / "talgo_like_5.toml"), "--speed", "0"],
      "speed: got 0.0; the linear creep model needs a speed > 0 m/s"),
+    (["modes", str(EXAMPLES / "talgo_like_5.toml"), "--speed", "inf"],
+     "speed: got inf; expected a finite speed in m/s, > 0 and at most 200 m/s"),
     (["stability", str(EXAMPLES / "talgo_like_5.toml"), "--speeds", "10-20"],
      "--speeds: got '10-20'; expected START:STOP:STEP"),
     (["modes", str(EXAMPLES / "talgo_like_5.toml"), "--speed", "10", "--set", "cars.end.mass"],

@@ -102,7 +102,10 @@ def check_speed(speed: float, name: str = "speed") -> float:
         v = float(speed)
     except (TypeError, ValueError):
         raise InputError(name, f"got {speed!r}; expected a speed in m/s") from None
-    if not np.isfinite(v) or v <= 0.0:
+    if not np.isfinite(v):
+        raise InputError(name, f"got {v!r}; expected a finite speed in m/s, > 0 and at most "
+                         "200 m/s")
+    if v <= 0.0:
         raise InputError(name, f"got {v!r}; the linear creep model needs a speed > 0 m/s "
                          "(creep damping scales with 1/V)")
     if v > 200.0:
