@@ -59,3 +59,16 @@ def test_assess_bad_speeds_named(capsys):
                str(EXAMPLES / "curve_R1500.toml"), "--speeds", "fast"])
     assert rc == 2
     assert "--speeds" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("name", ["cooperrider_car.toml", "talgo_like_13_power_heads.toml"])
+def test_assess_refuses_a_consist_file_naming_the_train(name, capsys):
+    """A consist file is read as a consist (not as a Talgo set with unknown keys) and refused
+    with what the assessment runs."""
+    rc = main(["assess", str(EXAMPLES / name), "--track", str(EXAMPLES / "curve_R1500.toml"),
+               "--speeds", "40"])
+    assert rc == 2
+    err = capsys.readouterr().err
+    assert f"{name}: train:" in err
+    assert "articulated (Talgo) set" in err and "consist files" in err
+    assert "unknown key" not in err

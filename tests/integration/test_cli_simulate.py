@@ -89,3 +89,28 @@ def test_kernel_option(capsys, tmp_path):
     assert rc == 2
     err = capsys.readouterr().err.strip()
     assert "--kernel" in err and "bogus" in err and "\n" not in err
+
+
+SUMMARY_UNITS = {"y_over_q": "1", "delta_q_over_q": "1", "sum_y_N": "N",
+                 "carbody_lateral_acc": "m/s^2", "carbody_vertical_acc": "m/s^2",
+                 "angle_of_attack": "rad", "rodal_lateral_displacement": "m"}
+
+
+def test_every_summary_row_has_its_unit(capsys):
+    """The table has a unit column filled on every row; the JSON a ``units`` mapping beside
+    ``max`` (same keys)."""
+    argv = ["simulate", str(EX / "talgo_like_5.toml"), "--track", str(EX / "curve_R1500.toml"),
+            "--speed", "40", "--t-end", "0.2"]
+    assert main(argv) == 0
+    lines = capsys.readouterr().out.splitlines()
+    head = next(i for i, line in enumerate(lines) if line.startswith("quantity"))
+    assert lines[head].split()[:4] == ["quantity", "max", "limit", "unit"]
+    rows = {line.split()[0]: line for line in lines[head + 1:lines.index("notes:")]}
+    assert set(rows) == set(SUMMARY_UNITS)
+    col = lines[head].index("unit")
+    for key, unit in SUMMARY_UNITS.items():
+        assert rows[key][col:].split()[0] == unit, rows[key]
+    assert main(argv + ["--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["units"] == {k: SUMMARY_UNITS[k] for k in out["max"]}
+    assert set(out["max"]) == set(SUMMARY_UNITS)

@@ -201,6 +201,7 @@ def assess(train, track, speeds, *, output_rate: float = 200.0, creep_law=None,
     Parameters
     ----------
     train : Train or path
+        An articulated (Talgo) set; a consist raises :class:`~raildyn.errors.InputError`.
     track : Track or path
         The circuit, with its ``[irregularities]`` when it has them.
     speeds : sequence of float or "START:STOP:STEP"
@@ -227,7 +228,12 @@ def assess(train, track, speeds, *, output_rate: float = 200.0, creep_law=None,
     from ..model.assembly import axle_loads
     from ..results.assessment import AssessmentResult
     from ..simulation import _as_track, _as_train, simulate
+    from ..spec.vehicles import Consist
     train = _as_train(train)
+    if isinstance(train, Consist):
+        raise InputError("train", "the assessment runs an articulated (Talgo) set file; "
+                         "consist files (bogie cars, Jakobs sets, power cars) are not "
+                         "supported by the assessment yet", train.source)
     track = _as_track(track)
     values = _speeds(speeds)
     if output_rate < 50.0:

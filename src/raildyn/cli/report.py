@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sys
+
 from ..report import write_report
 from ._common import print_json
 
@@ -19,9 +21,16 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    path = write_report(args.dirs, args.output, train=args.train, title=args.title)
+    skipped = []
+
+    def on_skip(folder, message):
+        skipped.append(str(folder))
+        print(f"raildyn report: {message}", file=sys.stderr)
+
+    path = write_report(args.dirs, args.output, train=args.train, title=args.title,
+                        on_skip=on_skip)
     if args.json:
-        print_json({"report": str(path), "bytes": path.stat().st_size})
+        print_json({"report": str(path), "bytes": path.stat().st_size, "skipped": skipped})
     else:
         print(f"wrote {path}")
     return 0

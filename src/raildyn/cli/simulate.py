@@ -80,7 +80,7 @@ def run(args) -> int:
     if args.json:
         s = sim.summary()
         print_json({k: s[k] for k in ("speed", "simulated_s", "wall_s", "status", "message",
-                                       "max")})
+                                       "max", "units")})
     else:
         print(sim.table())
         for p in written:

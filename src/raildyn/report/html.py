@@ -40,6 +40,17 @@ class ReportInputs:
     critical: list[tuple[Path, Any]] = field(default_factory=list)
     assessments: list[tuple[Path, Any]] = field(default_factory=list)
     trains: list[Path] = field(default_factory=list)
+    skipped: list[Path] = field(default_factory=list)
+    """Folders in which no result the report shows was found."""
+
+    def count(self) -> int:
+        """How many results were found."""
+        return sum(len(x) for x in (self.modes, self.stability, self.studies, self.simulations,
+                                    self.critical, self.assessments))
+
+
+LOOKS_FOR = "modes.nc, stability.nc, study.nc or a simulation .nc"
+"""What the report looks for in a result folder (in its messages)."""
 
 
 def collect(folders: Iterable[str | Path], train: str | Path | None = None) -> ReportInputs:
@@ -49,6 +60,7 @@ def collect(folders: Iterable[str | Path], train: str | Path | None = None) -> R
         folder = Path(f)
         if not folder.is_dir():
             raise InputError("RESULT_DIR", f"got {str(f)!r}; not a folder")
+        before = found.count()
         for nc in sorted(folder.glob("*.nc")):
             ds = _read_result(nc)
             title = ds.attrs.get("title", "")
@@ -74,15 +86,16 @@ def collect(folders: Iterable[str | Path], train: str | Path | None = None) -> R
         for toml in sorted(folder.glob("*.toml")):
             if _is_description(toml) and toml not in found.trains:
                 found.trains.append(toml)
+        if found.count() == before:
+            found.skipped.append(folder)
     if train is not None:
         t = Path(train)
         if not t.is_file():
             raise InputError("--train", f"file not found: {t}")
         found.trains.insert(0, t)
-    if not (found.modes or found.stability or found.studies or found.simulations
-            or found.critical or found.assessments):
-        raise InputError("RESULT_DIR", "no results found (modes.nc, stability.nc, study.nc or a "
-                         "simulation .nc) in " + ", ".join(str(f) for f in folders))
+    if not found.count():
+        raise InputError("RESULT_DIR", f"no results found ({LOOKS_FOR}) in "
+                         + ", ".join(str(f) for f in folders))
     return found
 
 
@@ -535,10 +548,18 @@ _JS = """
 
 
 def build_report(folders: Iterable[str | Path], train: str | Path | None = None,
-                 title: str = "raildyn report") -> str:
-    """The HTML text of the report of the results in ``folders``."""
+                 title: str = "raildyn report", on_skip=None) -> str:
+    """The HTML text of the report of the results in ``folders``.
+
+    ``on_skip(folder, message)``, when given, is called for each folder in which nothing the
+    report shows was found (the report goes on without it; none at all is an error).
+    """
     from .. import __version__
     inp = collect(list(folders), train)
+    for f in inp.skipped:
+        if on_skip is not None:
+            on_skip(f, f"{f}: skipped, nothing the report shows in it (it looks for "
+                       f"{LOOKS_FOR})")
     parts = [f"<h1>{_esc(title)}</h1><p>raildyn {__version__}. Results from: "
              + ", ".join(_esc(str(f)) for f in folders) + ".</p>"]
     trains, seen = [], set()
@@ -574,12 +595,14 @@ def build_report(folders: Iterable[str | Path], train: str | Path | None = None,
 
 
 def write_report(folders: Iterable[str | Path], output: str | Path,
-                 train: str | Path | None = None, title: str = "raildyn report") -> Path:
-    """Write the report to ``output`` (one self-contained HTML file) and return its path."""
+                 train: str | Path | None = None, title: str = "raildyn report",
+                 on_skip=None) -> Path:
+    """Write the report to ``output`` (one self-contained HTML file) and return its path;
+    ``on_skip`` as in :func:`build_report`."""
     out = Path(output)
     if out.is_dir():
         raise InputError("-o", f"got {str(output)!r}; a folder, expected an .html file path")
-    text = build_report(folders, train, title)
+    text = build_report(folders, train, title, on_skip)
     blocked = next((p for p in out.parents if p.exists() and not p.is_dir()), None)
     if blocked is not None:
         raise InputError("-o", f"cannot write {str(output)!r}: {blocked} is a file, not a folder")

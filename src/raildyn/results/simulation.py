@@ -162,11 +162,13 @@ class Simulation:
 
     def summary(self) -> dict:
         """JSON-ready summary: speed, simulated and wall time, status and the maxima
-        (:meth:`maxima`: signed maxima of Y/Q and of the unloading ΔQ/Q, largest |ΣY| …)."""
+        (:meth:`maxima`: signed maxima of Y/Q and of the unloading ΔQ/Q, largest |ΣY| …);
+        ``units`` gives the unit of each ``max`` entry ("1": dimensionless)."""
         mx = self.maxima()
         return {"speed": self.speed, "simulated_s": self.simulated_s, "wall_s": self.wall_s,
                 "status": self.status, "message": self.message,
-                "max": {k: v["value"] for k, v in mx.items()}, "where": mx}
+                "max": {k: v["value"] for k, v in mx.items()},
+                "units": {k: v["units"] for k, v in mx.items()}, "where": mx}
 
     def table(self) -> str:
         """The summary as a text table."""
@@ -174,21 +176,22 @@ class Simulation:
         lines = [f"{self.dataset.attrs.get('train', '')} on {self.dataset.attrs.get('track', '')}"
                  f" at {s['speed']:.2f} m/s: {s['status']} ({s['message']})",
                  f"simulated {s['simulated_s']:.2f} s in {s['wall_s']:.2f} s wall",
-                 f"{'quantity':<28}{'max':>12}  {'limit':>10}  where / when"]
+                 f"{'quantity':<28}{'max':>12}  {'limit':>10}  {'unit':<7}where / when"]
         for k, v in s["where"].items():
             where = ", ".join(f"{kk} {v[kk]}" for kk in ("car", "rodal", "wheel") if kk in v)
             if "body" in v:                 # a consist: name the body instead
                 where = ", ".join([v["body"]] + ([f"wheel {v['wheel']}"] if "wheel" in v
                                                   else []))
             lim = f"{v['limit']:10.4g}" if "limit" in v else " " * 10
-            lines.append(f"{k:<28}{v['value']:12.4g}  {lim}  {where} at "
+            lines.append(f"{k:<28}{v['value']:12.4g}  {lim}  {v['units']:<7}{where} at "
                          f"{v['distance_m']:.1f} m, {v['time_s']:.2f} s")
         notes = [f"  {k}: {v}" for k, v in SIGN_CONVENTIONS.items() if k in s["where"]]
         if "y_over_q" in s["where"]:
             notes.append("  Nadal limit with the profile's largest contact angle (flange "
                          f"angle, {math.degrees(self.dataset.attrs.get('nadal_angle', math.nan)):.1f}"
                          " deg) and the run's friction, as in EN 14363 practice")
-        notes.append("  where: track position of that car centre / rodal / wheel")
+        notes.append("  where: track position of that car centre / rodal / wheel; unit 1: "
+                     "dimensionless")
         return "\n".join(lines + ["notes:"] + notes)
 
     # -- I/O -----------------------------------------------------------------------------------
