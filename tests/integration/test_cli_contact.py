@@ -43,7 +43,37 @@ def test_contact_table_text(capsys):
     text = capsys.readouterr().out
     assert "flange contact from u =" in text and "equivalent conicity" in text
     assert "left wheel: two-point contact at u = " in text
-    assert "rail inclination: 1/40/1/40 (requested: none)" in text
+    assert "rail inclination: 1/40 (the profile's own)" in text
+    assert "requested" not in text
+
+
+def test_contact_inclination_label_states_what_was_computed(capsys):
+    base = ["contact", "--wheel", "S1002", "--rail", "UIC60", "--gauge", "1.435",
+            "--r0", "0.46", "--umax", "0.004", "--du", "1e-4"]
+    labels = {}
+    for extra in ([], ["--inclination", "none"], ["--inclination", "1/40"],
+                  ["--inclination", "1/20"]):
+        assert main(base + extra) == 0
+        line = capsys.readouterr().out.splitlines()[0]
+        labels[" ".join(extra)] = line.split("rail inclination: ")[1]
+    assert labels[""] == "1/40 (the profile's own)"
+    assert labels["--inclination none"] == "none (requested; the profile un-canted from 1/40)"
+    assert labels["--inclination 1/40"] == "1/40 (requested; the profile's own, unchanged)"
+    assert labels["--inclination 1/20"] == "1/20 (requested; the profile rotated from 1/40)"
+
+
+def test_contact_inclination_label_of_a_rail_file(tmp_path, capsys):
+    from raildyn.contact.profiles import load_shipped_profile
+    r = load_shipped_profile("UIC60")
+    f = tmp_path / "rail.csv"
+    np.savetxt(f, np.column_stack([r.y, r.z]) * 1e3, delimiter=",")
+    base = ["contact", "--wheel", "S1002", "--rail", str(f), "--units", "mm", "--z-axis", "up",
+            "--gauge", "1.435", "--r0", "0.46", "--umax", "0.004", "--du", "1e-4"]
+    assert main(base) == 0
+    assert "rail inclination: unknown (the profile used as drawn)" in capsys.readouterr().out
+    assert main(base + ["--rail-right", "UIC60"]) == 0
+    assert ("rail inclination: left unknown (the profile used as drawn), right 1/40 (the "
+            "profile's own)") in capsys.readouterr().out
 
 
 def test_conicity_cli_matches_library(tmp_path, capsys):

@@ -175,6 +175,28 @@ def test_bad_measured_files_name_the_line(tmp_path, text, path, words):
     assert e.value.source is not None
 
 
+def test_missing_sample_is_named_at_the_gap(tmp_path):
+    # a 0.25 m grid without the sample at 2.5 m: 2.25 m on line 12, 2.75 m on line 13; the
+    # samples before the gap are on the grid and must not be named
+    s = [v for v in np.arange(21) * 0.25 if v != 2.5]
+    text = "# measured\n" + HEADER + "".join(f"{v:g},0,0,0,0\n" for v in s)
+    with pytest.raises(InputError) as e:
+        read_irregularities(_csv(tmp_path, text))
+    assert e.value.path == "line 13, column distance_m"
+    assert "2.75 m follows 2.25 m (line 12)" in e.value.message
+    assert "step of 0.5 m" in e.value.message and "step is 0.25 m" in e.value.message
+
+
+def test_drifting_grid_is_named_by_its_deviation(tmp_path):
+    # every step within 0.1 % of the median, but the grid drifts off the uniform one
+    ds = 0.25 * (1 + 0.0009 * np.where(np.arange(40) < 20, 1.0, -1.0))
+    s = np.concatenate([[0.0], np.cumsum(ds)])
+    text = HEADER + "".join(f"{v:.9f},0,0,0,0\n" for v in s)
+    with pytest.raises(InputError) as e:
+        read_irregularities(_csv(tmp_path, text))
+    assert "off the uniform grid" in e.value.message
+
+
 def test_rounded_distances_are_accepted_and_snapped(tmp_path):
     # distances printed to 0.1 mm with a 1/3 m step: within the 0.1 % tolerance
     s = np.round(np.arange(7) / 3.0, 4)

@@ -89,8 +89,7 @@ def run(args) -> int:
     print(f"contact geometry: wheels {a['wheel_left']}/{a['wheel_right']} on rails "
           f"{a['rail_left']}/{a['rail_right']}, gauge {a['gauge']:.5g} m, r0 "
           f"{a['r0_left']:.4g}/{a['r0_right']:.4g} m, flange back {a['flange_back']:.4g} m, "
-          f"rail inclination: {a['rail_inclination_left']}/{a['rail_inclination_right']} "
-          f"(requested: {a['inclination_applied']})")
+          f"rail inclination: {_inclination_label(args.inclination, a)}")
     print(f"{'u [mm]':>8}{'dr [mm]':>10}{'gamma_L':>9}{'gamma_R':>9}{'r_L [mm]':>10}"
           f"{'r_R [mm]':>10}{'theta [mrad]':>14}{'w [mm]':>9}")
     step = max(1, int(round(1e-3 / (t.u[1] - t.u[0]))))
@@ -122,3 +121,21 @@ def run(args) -> int:
     for p in written:
         print(f"wrote {p}")
     return 0
+
+
+def _inclination_label(requested, attrs) -> str:
+    """The rail inclination used, and where it came from, once if both rails agree."""
+    def one(side):
+        own, used = attrs[f"rail_inclination_own_{side}"], attrs[f"rail_inclination_{side}"]
+        if requested is None:
+            return ("unknown (the profile used as drawn)" if used == "unknown"
+                    else f"{used} (the profile's own)")
+        if own == "unknown":
+            return f"{used} (requested; the profile, of unknown inclination, taken as upright)"
+        if own == used:
+            return f"{used} (requested; the profile's own, unchanged)"
+        if used == "none":
+            return f"none (requested; the profile un-canted from {own})"
+        return f"{used} (requested; the profile rotated from {own})"
+    left, right = one("left"), one("right")
+    return left if left == right else f"left {left}, right {right}"

@@ -598,6 +598,7 @@ def compute_contact_table(wheel_left, rail_left, *, gauge: float, r0_left: float
                         (rl, "rail", "rail_left"), (rr, "rail", "rail_right")):
         if p.kind != kind:
             raise InputError(nm, f"profile {p.name!r} is a {p.kind} profile, expected a {kind}")
+    own_left, own_right = rl.inclination, rr.inclination
     if inclination is not None:
         rl = incline_rail(rl, inclination)
         rr = incline_rail(rr, inclination)
@@ -649,6 +650,8 @@ def compute_contact_table(wheel_left, rail_left, *, gauge: float, r0_left: float
                  inclination_applied=_fmt_inclination(inclination), roll=int(bool(roll)),
                  rail_inclination_left=_fmt_inclination(rl.inclination, unknown=True),
                  rail_inclination_right=_fmt_inclination(rr.inclination, unknown=True),
+                 rail_inclination_own_left=_fmt_inclination(own_left, unknown=True),
+                 rail_inclination_own_right=_fmt_inclination(own_right, unknown=True),
                  curvature_window=float(curvature_window),
                  two_point_jumps_left=",".join(f"{v:.9g}" for v in events["left"]),
                  two_point_jumps_right=",".join(f"{v:.9g}" for v in events["right"]),

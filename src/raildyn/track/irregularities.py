@@ -39,7 +39,9 @@ distance must increase with a uniform step: a step may differ from the mean step
 (s_last − s_first)/(n − 1) by at most :data:`STEP_TOLERANCE` of it (rounding of the printed
 values); the grid is then snapped to the exact uniform one. A file with a point farther than that
 from the uniform grid s_first + i·h is
-**refused** (not resampled), naming the line: resample it explicitly before reading, so that
+**refused** (not resampled), naming the line of the first step that differs from the median
+step by more than that (a gap or an extra sample), or, for a grid that drifts by steps each
+within it, the first line off the uniform grid: resample it explicitly before reading, so that
 the interpolation used is the user's choice.
 """
 
@@ -369,6 +371,18 @@ def read_irregularities(path: str | Path) -> Irregularities:
     h = (s[-1] - s[0]) / (s.size - 1)
     dev = np.abs(s - (s[0] + h * np.arange(s.size)))
     if np.max(dev) > STEP_TOLERANCE * h:
+        # name the first step that differs from the median step (a gap or an extra sample);
+        # a grid that drifts by steps each within the tolerance is named by its deviation
+        hm = float(np.median(ds))
+        off = np.flatnonzero(np.abs(ds - hm) > STEP_TOLERANCE * hm)
+        if off.size:
+            i = int(off[0]) + 1
+            raise InputError(f"line {lines[i]}, column distance_m",
+                             f"non-uniform distance step: {s[i]:g} m follows {s[i - 1]:g} m "
+                             f"(line {lines[i - 1]}), a step of {ds[i - 1]:g} m where the "
+                             f"file's step is {hm:g} m (the median step; allowed: "
+                             f"{STEP_TOLERANCE:g} of it); resample the file onto a uniform "
+                             "grid first", source=src)
         i = int(np.argmax(dev > STEP_TOLERANCE * h))
         raise InputError(f"line {lines[i]}, column distance_m",
                          f"non-uniform distance step: {s[i]:g} m is {dev[i]:.3g} m off the "
