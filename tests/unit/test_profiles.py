@@ -195,3 +195,14 @@ def test_malformed_simpack_and_ban(tmp_path):
         read_profile(tmp_path / "missing.prw")
     with pytest.raises(InputError, match="shipped"):
         load_shipped_profile("S1003")
+
+
+def test_inclination_as_text_or_number():
+    """The command line gives the inclination as text: a tangent written as a number is
+    accepted as the message says; out of range and unknown words are refused with the range."""
+    from raildyn.contact.profiles import parse_inclination
+    assert parse_inclination("0.03") == 0.03 and parse_inclination(" -0.05 ") == -0.05
+    assert parse_inclination("1/40") == 1 / 40 and parse_inclination(None) == 0.0
+    for bad in ("steep", "0.2", 0.2, "nan"):
+        with pytest.raises(InputError, match="inclination.*between -0.1 and 0.1"):
+            parse_inclination(bad)

@@ -642,11 +642,15 @@ def parse_inclination(value) -> float:
         key = value.strip().lower()
         if key in _INCLINATIONS:
             return _INCLINATIONS[key]
-        raise InputError("inclination", f"{value!r}; allowed: none, 1/20, 1/40 or a tangent "
-                         f"between 0 and 0.1")
+        try:
+            value = float(key)          # a tangent written as text (the command line)
+        except ValueError:
+            raise InputError("inclination", f"got {value!r}; allowed: none, 1/20, 1/40 or a "
+                             "tangent between -0.1 and 0.1") from None
     v = float(value)
     if not -0.1 <= v <= 0.1:
-        raise InputError("inclination", f"{v} is not a tangent between -0.1 and 0.1")
+        raise InputError("inclination", f"got {v}; expected a tangent between -0.1 and 0.1 "
+                         "(or none, 1/20, 1/40)")
     return v
 
 
