@@ -317,3 +317,34 @@ def test_creep_command_line(capsys, law, values):
 def test_modes_command_line(capsys, path, value, speed):
     _cli(["modes", str(EXAMPLES / "talgo_like_5.toml"), f"--speed={speed}", "--set",
           f"{path}={value}"], capsys)
+
+
+def _train_with_nonlinear(tmp_path, name, text):
+    path = tmp_path / f"{name}.toml"
+    path.write_text((EXAMPLES / "talgo_like_5.toml").read_text() + "\n[nonlinear]\n" + text)
+    return str(path)
+
+
+def test_simulate_names_the_file_field_or_the_option(tmp_path, capsys):
+    from raildyn.cli import main
+    track = str(EXAMPLES / "curve_R1500.toml")
+    cases = [
+        ([_train_with_nonlinear(tmp_path, "law", 'creep_law = "magic"\n')],
+         "nonlinear.creep_law: got 'magic'"),
+        ([str(EXAMPLES / "talgo_like_5.toml"), "--creep-law", "magic"],
+         "--creep-law: unknown creep law 'magic'"),
+        ([_train_with_nonlinear(tmp_path, "wheel", 'wheel_profile = "nosuchprofile.prw"\n')],
+         "nonlinear.wheel_profile: got 'nosuchprofile.prw': not a shipped profile name "
+         "(S1002, UIC60)"),
+    ]
+    for argv, words in cases:
+        code = main(["simulate", argv[0], "--track", track, "--speed", "30", "--t-end", "0.5",
+                     "--quiet"] + argv[1:])
+        err = capsys.readouterr().err.strip()
+        assert code == 2 and len(err.splitlines()) == 1 and words in err, err
+    bad_track = tmp_path / "track.toml"
+    bad_track.write_text(open(track).read().replace('profile = "UIC60"', 'profile = "UIC99"'))
+    code = main(["simulate", str(EXAMPLES / "talgo_like_5.toml"), "--track", str(bad_track),
+                 "--speed", "30", "--t-end", "0.5", "--quiet"])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and "rails.profile: got 'UIC99'" in err and str(bad_track) in err, err

@@ -136,3 +136,31 @@ def test_override_can_fill_an_optional_table_left_out_of_the_file(base):
     assert t.rear_end.condition == "free"
     with pytest.raises(InputError, match=r"^middle_end: unknown key; allowed keys here are"):
         parse(base, {"middle_end.condition": "free"})
+
+
+@pytest.mark.parametrize("key, value, words", [
+    ("wheel_profile", "nosuchprofile.prw",
+     ["nonlinear.wheel_profile", "'nosuchprofile.prw'", "S1002, UIC60", "no such file"]),
+    ("creep_law", "magic",
+     ["nonlinear.creep_law", "'magic'", "shen-hedrick-elkins", "fastsim", "'none'"]),
+])
+def test_bad_nonlinear_field_is_refused_when_the_file_is_loaded(tmp_path, key, value, words):
+    path = tmp_path / "bad.toml"
+    path.write_text((EXAMPLES / "talgo_like_5.toml").read_text()
+                    + f'\n[nonlinear]\n{key} = "{value}"\n')
+    with pytest.raises(InputError) as info:
+        raildyn.load(path)
+    assert info.value.path == f"nonlinear.{key}", str(info.value)
+    for w in words + [str(path)]:
+        assert w in str(info.value), str(info.value)
+
+
+def test_nonlinear_profile_and_law_accepted_forms(tmp_path):
+    prof = tmp_path / "wheel.prw"
+    prof.write_text("")   # existence is checked at load; the content when the table is built
+    t = parse(read_toml(EXAMPLES / "talgo_like_5.toml"),
+              {"nonlinear.wheel_profile": str(prof), "nonlinear.creep_law": "none"})
+    assert t.nonlinear.wheel_profile == str(prof) and t.nonlinear.creep_law == "none"
+    t = parse(read_toml(EXAMPLES / "talgo_like_5.toml"),
+              {"nonlinear.wheel_profile": "s1002", "nonlinear.creep_law": "kalker_linear"})
+    assert t.nonlinear.wheel_profile == "s1002"

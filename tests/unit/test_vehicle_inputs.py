@@ -66,9 +66,17 @@ def test_unknown_type_names_list_the_defined_ones(cooper):
     _raises(_with(cooper, "consist", ["cooperrider", "loco"]), "consist[1]", "'loco'")
 
 
-def test_bogie_without_wheelsets(cooper):
-    _raises(_with(cooper, "bogie_types.cooperrider.n_wheelsets", 0),
-            "bogie_types.cooperrider.n_wheelsets", "no wheelsets")
+@pytest.mark.parametrize("n", [0, 1, 3, 1.5])
+def test_bogie_has_two_wheelsets(cooper, n):
+    _raises(_with(cooper, "bogie_types.cooperrider.n_wheelsets", n),
+            "bogie_types.cooperrider.n_wheelsets", f"got {n!r}; expected the integer 2")
+
+
+def test_consist_nonlinear_fields_are_checked(cooper):
+    _raises(_with(cooper, "nonlinear.wheel_profile", "nosuchprofile.prw"),
+            "nonlinear.wheel_profile", "'nosuchprofile.prw'", "S1002, UIC60")
+    _raises(_with(cooper, "nonlinear.creep_law", "magic"), "nonlinear.creep_law", "'magic'",
+            "kalker-linear")
 
 
 def test_carbody_without_running_gear(cooper):

@@ -55,6 +55,7 @@ __all__ = [
     "read_en15302_dat",
     "read_xy_text",
     "load_shipped_profile",
+    "check_profile_source",
     "SHIPPED_PROFILES",
     "incline_rail",
     "parse_inclination",
@@ -608,6 +609,22 @@ def load_shipped_profile(name: str) -> Profile:
     with resources.as_file(ref) as p:
         prof = read_profile(p, kind)
     return prof.with_points(prof.y, prof.z, name=key, inclination=SHIPPED_INCLINATION[key])
+
+
+def check_profile_source(spec, field: str) -> None:
+    """Refuse a profile given as neither a shipped name nor an existing file, naming ``field``
+    (the description's field path, e.g. ``"nonlinear.wheel_profile"``). A relative path is
+    read from the working directory, as :func:`resolve_profile` reads it."""
+    if isinstance(spec, Profile) or str(spec).upper() in SHIPPED_PROFILES:
+        return
+    path = Path(str(spec))
+    if path.is_dir():
+        raise InputError(field, f"got {str(spec)!r}: a folder; expected a shipped profile name "
+                         f"({', '.join(SHIPPED_PROFILES)}) or a profile file")
+    if not path.is_file():
+        raise InputError(field, f"got {str(spec)!r}: not a shipped profile name "
+                         f"({', '.join(SHIPPED_PROFILES)}) and no such file (a relative path "
+                         "is read from the working directory)")
 
 
 def resolve_profile(spec, kind: str, *, units: str | None = None,

@@ -141,6 +141,9 @@ class RigSystem:
                              f"{', '.join(RIG_CONTACT_MODELS)}")
         self.creep_law_name, self.law = _law_id(self.creep_law, self.contact)
         _positive("friction", self.friction)
+        from ..contact.profiles import check_profile_source
+        check_profile_source(self.wheel_profile, "wheel_profile")
+        check_profile_source(self.rail_profile, "rail_profile")
         from ..model.assembly import assemble
         from ..track.spec import parse_track
         from .topology_system import TopologySystem

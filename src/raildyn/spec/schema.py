@@ -87,6 +87,8 @@ class Field:
     def allowed(self) -> str:
         if self.kind == "choice":
             return "one of " + ", ".join(repr(c) for c in self.choices)
+        if self.kind == "int" and self.minimum is not None and self.minimum == self.maximum:
+            return f"the integer {self.minimum:g}"
         if self.kind in ("float", "int", "floats"):
             lo = "" if self.minimum is None else (
                 f"{'>' if self.exclusive_minimum else '>='} {self.minimum:g}"

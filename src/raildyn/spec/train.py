@@ -330,9 +330,19 @@ class NonlinearData:
 
 def nonlinear_data(d: Mapping[str, Any] | None, source: str | None) -> NonlinearData:
     """:class:`NonlinearData` from the validated ``[nonlinear]`` table: ``contact_table``
-    resolved relative to the description file ``source`` and checked to be a file."""
+    resolved relative to the description file ``source`` and checked to be a file,
+    ``wheel_profile`` checked to be a shipped name or a file (when no contact_table replaces
+    it) and ``creep_law`` to be a known law or ``"none"``."""
     if not d:
         return NonlinearData()
+    from ..contact.creep import CREEP_LAWS
+    law = d.get("creep_law")
+    if law is not None and law != "none" and law.strip().lower().replace("_", "-") not in CREEP_LAWS:
+        raise InputError("nonlinear.creep_law", f"got {law!r}; expected one of "
+                         f"{', '.join(CREEP_LAWS)} or 'none' (no tangential forces)")
+    if d.get("contact_table") is None and d.get("wheel_profile") is not None:
+        from ..contact.profiles import check_profile_source
+        check_profile_source(d["wheel_profile"], "nonlinear.wheel_profile")
     path = d.get("contact_table")
     if path is not None:
         p = Path(path)

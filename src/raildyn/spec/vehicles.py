@@ -108,8 +108,8 @@ BOGIE = Table({
                        minimum=0.5, maximum=6.0),
     "wheelset": Field("str", "", "name of the [wheelset_types.*] type of both wheelsets"),
     "primary": Field("str", "", "name of the [primary_types.*] type of every axlebox"),
-    "n_wheelsets": Field("int", "-", "wheelsets per bogie (two-axle bogies)", default=2,
-                         minimum=0, maximum=2),
+    "n_wheelsets": Field("int", "-", "wheelsets per bogie (only two-axle bogies are "
+                         "modelled)", default=2, minimum=2, maximum=2),
 }, doc="a two-axle bogie type")
 
 
@@ -591,12 +591,6 @@ def _parse_consist(raw: Mapping[str, Any], source: str | None) -> Consist:
     bogies = {}
     for n, b in (d["bogie_types"] or {}).items():
         path = f"bogie_types.{n}"
-        if b["n_wheelsets"] < 1:
-            raise InputError(f"{path}.n_wheelsets", f"got {b['n_wheelsets']}; a bogie needs "
-                             "its wheelsets (1 or 2): a bogie with no wheelsets does not run")
-        if b["n_wheelsets"] != 2:
-            raise InputError(f"{path}.n_wheelsets", f"got {b['n_wheelsets']}; only two-axle "
-                             "bogies are modelled")
         w = _ref(b, "wheelset", d["wheelset_types"], path, "wheelset_types")
         p = _ref(b, "primary", d["primary_types"], path, "primary_types")
         bogies[n] = BogieType(name=n, **{**b, "wheelset": ws_types[w], "primary": prim[p]})

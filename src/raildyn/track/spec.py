@@ -404,6 +404,8 @@ def parse_track(data: Mapping[str, Any], source: str | None = None) -> Track:
                              f"limits.cant_gradient = {limits.cant_gradient * 1e3:.3g} mm/m; "
                              f"the transition must be at least {lmin:.4g} m long")
 
+    from ..contact.profiles import check_profile_source
+    check_profile_source(v["rails"]["profile"], "rails.profile")
     total = math.fsum(s.length for s in segs)
     pert = _parse_perturbation(v["perturbation"], total)
     irr_spec = _parse_irregularities(v["irregularities"], total, source)
