@@ -337,7 +337,8 @@ def nonlinear_data(d: Mapping[str, Any] | None, source: str | None) -> Nonlinear
         return NonlinearData()
     from ..contact.creep import CREEP_LAWS
     law = d.get("creep_law")
-    if law is not None and law != "none" and law.strip().lower().replace("_", "-") not in CREEP_LAWS:
+    if (law is not None and law != "none"
+            and law.strip().lower().replace("_", "-") not in CREEP_LAWS):
         raise InputError("nonlinear.creep_law", f"got {law!r}; expected one of "
                          f"{', '.join(CREEP_LAWS)} or 'none' (no tangential forces)")
     if d.get("contact_table") is None and d.get("wheel_profile") is not None:
