@@ -73,3 +73,18 @@ def test_errors_name_the_option(argv, option, capsys):
     assert main(["irregularities"] + argv) == 2
     err = capsys.readouterr().err
     assert f"error: {option}:" in err and "Traceback" not in err
+
+
+def test_text_table_heads_the_expected_rms_as_such(capsys):
+    """The second column is the square root of the PSD's band integral: an r.m.s. [mm], headed
+    so (it was headed 'PSD integral [mm]'), equal to the JSON's expected_rms_m."""
+    argv = ["irregularities", "--track", str(EXAMPLES / "straight_irregular_b176_high.toml")]
+    assert main(argv) == 0
+    text = capsys.readouterr().out
+    head = next(line for line in text.splitlines() if line.startswith("channel"))
+    assert "expected r.m.s. [mm]" in head and "PSD integral" not in head
+    assert main(argv + ["--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    row = next(line for line in text.splitlines() if line.startswith("level"))
+    assert float(row.split()[2]) == pytest.approx(data["expected_rms_m"]["level"] * 1e3,
+                                                  abs=1e-4)

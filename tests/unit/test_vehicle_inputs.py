@@ -81,7 +81,9 @@ def test_consist_nonlinear_fields_are_checked(cooper):
 
 def test_carbody_without_running_gear(cooper):
     _raises(_with(cooper, "vehicle_types.cooperrider.bogie_spacing", None),
-            "vehicle_types.cooperrider.bogie_spacing", "no running gear")
+            "vehicle_types.cooperrider.bogie_spacing", "missing;", "no running gear")
+    _raises(_with(cooper, "vehicle_types.cooperrider.bogie_spacing", 0.0),
+            "vehicle_types.cooperrider.bogie_spacing", "got 0.0;", "no running gear")
     _raises(_with(cooper, "vehicle_types.cooperrider.bogie", None),
             "vehicle_types.cooperrider.bogie", "missing")
     # bogies beyond the carbody's length

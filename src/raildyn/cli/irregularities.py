@@ -111,12 +111,12 @@ def run(args) -> int:
     print(f"track irregularities: {irr.source}")
     print(f"{irr.distance.size} points, step {irr.step:g} m, s = {irr.distance[0]:g} … "
           f"{irr.distance[-1]:g} m")
-    print(f"{'channel':<13}{'r.m.s. [mm]':>13}" + (f"{'PSD integral [mm]':>19}"
+    print(f"{'channel':<13}{'r.m.s. [mm]':>13}" + (f"{'expected r.m.s. [mm]':>22}"
                                                    if expected else ""))
     for ch in CHANNELS:
         line = f"{ch:<13}{rms[ch] * 1e3:13.4f}"
         if expected:
-            line += f"{expected[ch] * 1e3:19.4f}"
+            line += f"{expected[ch] * 1e3:22.4f}"
         print(line)
     for p in written:
         print(f"wrote {p}")

@@ -80,10 +80,10 @@ class Events:
                     or not isinstance(ev.delta_q_limit, (int, float))
                     or not 0.0 < ev.delta_q_limit <= 1.0):
                 raise InputError("events.delta_q_limit", f"got {ev.delta_q_limit!r}; expected "
-                                 "a ratio ΔQ/Q in (0, 1] or None")
+                                 "a ratio ΔQ/Q in (0, 1], or none (no such stop)")
             if ev.nadal_duration is not None and not ev.nadal_duration >= 0:
                 raise InputError("events.nadal_duration", f"got {ev.nadal_duration!r}; "
-                                 "expected a duration >= 0 s or None")
+                                 "expected a duration >= 0 s, or none (no such stop)")
             if not ev.divergence_limit > 0:
                 raise InputError("events.divergence_limit", f"got {ev.divergence_limit!r}; "
                                  "expected a displacement > 0 m")

@@ -625,9 +625,11 @@ def _parse_consist(raw: Mapping[str, Any], source: str | None) -> Consist:
             bg = _ref(v, "bogie", d["bogie_types"], path, "bogie_types")
             sc = _ref(v, "secondary", d["secondary_types"], path, "secondary_types")
             if v["bogie_spacing"] <= 0.0:
-                raise InputError(f"{path}.bogie_spacing", f"got {v['bogie_spacing']!r}; a car "
-                                 "on two bogies needs the distance between their centres > 0 "
-                                 "(no running gear under the carbody otherwise)")
+                given = "bogie_spacing" in (own.get("vehicle_types") or {}).get(n, {})
+                raise InputError(f"{path}.bogie_spacing", (f"got {v['bogie_spacing']!r}; "
+                                 if given else "missing; ") + "a car on two bogies needs the "
+                                 "distance between their centres > 0 m (no running gear "
+                                 "under the carbody otherwise)")
             span = v["bogie_spacing"] + bogies[bg].wheelbase
             if span > bodies[cb].length:
                 raise InputError(f"{path}.bogie_spacing", f"got {v['bogie_spacing']!r}; with "
