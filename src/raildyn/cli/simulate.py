@@ -65,10 +65,6 @@ def run(args) -> int:
                              exc.source) from None
         if exc.path == "events.delta_q_limit":
             raise InputError("--stop-delta-q", exc.message, exc.source) from None
-        if exc.path == "creep_law" and args.creep_law is None:
-            # no --creep-law: the law is the train file's
-            raise InputError("nonlinear.creep_law", exc.message, exc.source or args.file) \
-                from None
         if exc.path in _OPTIONS:
             text = (exc.message.replace("t_end", "--t-end")
                     .replace("output_rate", "--output-rate"))

@@ -335,12 +335,15 @@ def nonlinear_data(d: Mapping[str, Any] | None, source: str | None) -> Nonlinear
     it) and ``creep_law`` to be a known law or ``"none"``."""
     if not d:
         return NonlinearData()
-    from ..contact.creep import CREEP_LAWS
     law = d.get("creep_law")
-    if (law is not None and law != "none"
-            and law.strip().lower().replace("_", "-") not in CREEP_LAWS):
-        raise InputError("nonlinear.creep_law", f"got {law!r}; expected one of "
-                         f"{', '.join(CREEP_LAWS)} or 'none' (no tangential forces)")
+    if law is not None and law != "none":
+        from ..contact.creep import CREEP_LAWS, get_creep_law
+        try:
+            get_creep_law(law)
+        except InputError:
+            raise InputError("nonlinear.creep_law", f"got {law!r}; expected one of "
+                             f"{', '.join(CREEP_LAWS)} or 'none' (no tangential forces)",
+                             source) from None
     if d.get("contact_table") is None and d.get("wheel_profile") is not None:
         from ..contact.profiles import check_profile_source
         check_profile_source(d["wheel_profile"], "nonlinear.wheel_profile")
