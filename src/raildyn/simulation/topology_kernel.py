@@ -121,6 +121,8 @@ from .nonlinear import (
     band_solve,
     irregular_contact_geometry,
 )
+# the structure's arrays are read through borrowed(): no reference counting on the hot path
+from .borrowed import borrowed
 from .wheel_rail import contact_generalised_forces, normal_forces, wheel_contact_state
 
 __all__ = ["DIAG_BODY", "DIAG_WHEEL", "LAYOUT", "KernelData", "KernelStruct",
@@ -347,21 +349,22 @@ def _speed(D, t):
 @numba.njit(cache=True, inline="always")
 def _frames(t, D, static):
     """Frame angles at every frame point and the δ of every frame pair (module docstring)."""
+    pt_x = borrowed(D.pt_x)
     V, dist = _speed(D, t)
-    ps = D.w_ps
+    ps = borrowed(D.w_ps)
     for p in range(ps.shape[0]):
-        ps[p] = D.s_rear + D.pt_x[p] + dist
-    ang = D.w_ang
+        ps[p] = D.s_rear + pt_x[p] + dist
+    ang = borrowed(D.w_ang)
     angles_by_distance_into(ps, D.trk_s_start, D.trk_kappa0, D.trk_dkappa, D.trk_cross0,
                             D.trk_dcross, D.trk_heading0, D.trk_contact_distance, ang)
     V2 = V * V
-    pair_b = D.pair_b
-    pair_m = D.pair_m
-    pair_mid = D.pair_mid
-    pair_h = D.pair_h
-    w_delta = D.w_delta
-    w_deltad = D.w_deltad
-    w_deltadd = D.w_deltadd
+    pair_b = borrowed(D.pair_b)
+    pair_m = borrowed(D.pair_m)
+    pair_mid = borrowed(D.pair_mid)
+    pair_h = borrowed(D.pair_h)
+    w_delta = borrowed(D.w_delta)
+    w_deltad = borrowed(D.w_deltad)
+    w_deltadd = borrowed(D.w_deltadd)
     for k in range(pair_b.shape[0]):
         b = pair_b[k]
         m = pair_m[k]
@@ -389,10 +392,11 @@ def _frames(t, D, static):
 @numba.njit(cache=True, inline="always")
 def _contact_geometry(D, c, u, ud, psi):
     """Γw, Γθ and their derivatives at u (table or Joly): (w, w1, w2, th, th1, th2, w_ψ)."""
+    w_gder = borrowed(D.w_gder)
     if D.mode == 0:
         _ppoly_into(D.w_gval, D.w_gder, D.tab_x0, D.tab_dx, D.tab_c, u)
-        g = D.w_gval
-        return (g[_W], g[_W1], D.w_gder[_W1], g[_TH], g[_TH1], D.w_gder[_TH1], 0.0)
+        g = borrowed(D.w_gval)
+        return (g[_W], g[_W1], w_gder[_W1], g[_TH], g[_TH1], w_gder[_TH1], 0.0)
     return (0.5 * D.w_uu * u * u + 0.5 * D.w_psipsi * psi * psi, D.w_uu * u, D.w_uu,
             D.kappa * u, D.kappa, 0.0, D.w_psipsi * psi)
 
@@ -402,11 +406,16 @@ def _row_inputs(D, row, s, sd):
     """Deflection ``s`` and rate ``sd`` of local row ``row`` with its track-input terms
     E r + E_slope r′ and E_rate ṙ added (the element's maps, :mod:`raildyn.model.elements`;
     the inputs of :func:`_track_inputs`)."""
-    inp = D.w_inp
-    for k in range(D.e_ptr[row], D.e_ptr[row + 1]):
-        i = D.e_inp[k]
-        s += D.e_val[k] * inp[0, i] + D.e_slope[k] * inp[1, i]
-        sd += D.e_rate[k] * inp[2, i]
+    e_inp = borrowed(D.e_inp)
+    e_ptr = borrowed(D.e_ptr)
+    e_rate = borrowed(D.e_rate)
+    e_slope = borrowed(D.e_slope)
+    e_val = borrowed(D.e_val)
+    inp = borrowed(D.w_inp)
+    for k in range(e_ptr[row], e_ptr[row + 1]):
+        i = e_inp[k]
+        s += e_val[k] * inp[0, i] + e_slope[k] * inp[1, i]
+        sd += e_rate[k] * inp[2, i]
     return s, sd
 
 
@@ -417,13 +426,14 @@ def _track_inputs(t, D, static):
     :data:`raildyn.model.track_inputs.INPUT_CHANNELS`) at its own distance
     s = s_rear + x_station + ∫V dt, their slopes d/ds and rates V d/ds (zero for a standing
     train, ``static``), into ``D.w_inp``."""
+    st_x = borrowed(D.st_x)
     V, dist = _speed(D, t)
     rate = 0.0 if static else V
-    iv = D.w_ival
-    idr = D.w_ider
-    inp = D.w_inp
+    iv = borrowed(D.w_ival)
+    idr = borrowed(D.w_ider)
+    inp = borrowed(D.w_inp)
     for k in range(D.st_x.shape[0]):
-        _ppoly_into(iv, idr, D.irr_x0, D.irr_dx, D.irr_c, D.s_rear + D.st_x[k] + dist)
+        _ppoly_into(iv, idr, D.irr_x0, D.irr_dx, D.irr_c, D.s_rear + st_x[k] + dist)
         ya1 = 0.5 * (idr[0] + idr[1])
         zv1 = 0.5 * (idr[2] + idr[3])
         c1 = idr[2] - idr[3]
@@ -444,17 +454,21 @@ def _contact_columns(D, ct, bi, w1, w2, th1, th2, wpsi, right_own):
     Γθ′, Γθ″, Joly's ∂w/∂ψ, the body's mass on u (m Γw′² + I_x Γθ′²) and, on tabulated
     contact, the table columns its wheels' forces read (the right wheel's from its own lookup
     when ``right_own``: on irregular track each wheel reads the table at its own rail)."""
+    body_inertia = borrowed(D.body_inertia)
+    body_mass = borrowed(D.body_mass)
+    w_gval = borrowed(D.w_gval)
+    w_gvalR = borrowed(D.w_gvalR)
     ct[2] = w1
     ct[3] = w2
     ct[4] = th1
     ct[5] = th2
     ct[6] = wpsi
-    ct[7] = D.body_mass[bi] * w1 * w1 + D.body_inertia[bi, 0] * th1 * th1
+    ct[7] = body_mass[bi] * w1 * w1 + body_inertia[bi, 0] * th1 * th1
     if D.mode == 0:
         for k in range(_NKEEP):
             # the left wheel's columns (even k) from its lookup, the right wheel's from its own
-            ct[8 + k] = D.w_gvalR[_KEEP[k]] if (k % 2 == 1 and right_own) \
-                else D.w_gval[_KEEP[k]]
+            ct[8 + k] = w_gvalR[_KEEP[k]] if (k % 2 == 1 and right_own) \
+                else w_gval[_KEEP[k]]
 
 
 @numba.njit(cache=True)
@@ -466,19 +480,24 @@ def _rail_geometry(t, D, static):
     rolling the body (:func:`raildyn.simulation.nonlinear.irregular_contact_geometry`). It
     overwrites the perfect-track geometry of the contact bodies (their z, roll and rates in
     b, ḃ, their ``w_ct`` rows) and fills their ``w_rail`` rows."""
+    body_dof = borrowed(D.body_dof)
+    body_pt = borrowed(D.body_pt)
+    ct_body = borrowed(D.ct_body)
+    w_ct = borrowed(D.w_ct)
+    w_rail = borrowed(D.w_rail)
     V = _speed(D, t)[0]
-    b = D.w_b
-    bd = D.w_bd
-    ps = D.w_ps
+    b = borrowed(D.w_b)
+    bd = borrowed(D.w_bd)
+    ps = borrowed(D.w_ps)
     if D.has_irr == 1:
         _track_inputs(t, D, static)
     for c in range(D.n_ct):
-        bi = D.ct_body[c]
-        dof = D.body_dof[bi]
+        bi = ct_body[c]
+        dof = body_dof[bi]
         u = b[dof[0]]
         ud = bd[dof[0]]
         psi = b[dof[4]]
-        s = ps[D.body_pt[bi]]
+        s = ps[body_pt[bi]]
         yk = 0.0
         yk1 = 0.0
         yk2 = 0.0
@@ -486,8 +505,8 @@ def _rail_geometry(t, D, static):
             yk, yk1, yk2 = _kink(s, D.kink_amp, D.kink_pos, D.kink_len)
         uc = u - yk
         ucd = ud - V * yk1
-        ct = D.w_ct[c]
-        rl = D.w_rail[c]
+        ct = w_ct[c]
+        rl = w_rail[c]
         if D.has_irr == 1:
             _ppoly_into(D.w_ival, D.w_ider, D.irr_x0, D.irr_dx, D.irr_c, s)
             (w, th, w1, th1, w2, th2, wd, thd, aw, ath, uL, uR, zLd, zRd, _, _,
@@ -532,65 +551,68 @@ def _forces(t, x, D, static, want_diag, xdot):
     """Generalised forces Q (``D.w_Q``) and internal-state rates (``w_sdot``) at (t, x);
     returns the number of wheels with a negative normal force. ``want_diag`` 1 fills the
     diagnostics, −1 also uses the accelerations in ``xdot`` for the normal forces."""
+    body_fz = borrowed(D.body_fz)
+    w_F = borrowed(D.w_F)
+    w_Q = borrowed(D.w_Q)
     V = _speed(D, t)[0]
     g = D.gravity
     nq = D.nq
     nb = D.nb
-    t_ptr = D.t_ptr
-    t_idx = D.t_idx
-    t_val = D.t_val
-    g_ptr = D.g_ptr
-    g_idx = D.g_idx
-    g_val = D.g_val
-    or_ptr = D.or_ptr
-    or_pair = D.or_pair
-    or_dof = D.or_dof
-    or_coef = D.or_coef
-    w_delta = D.w_delta
-    w_deltad = D.w_deltad
-    w_deltadd = D.w_deltadd
-    w_off = D.w_off
-    w_offd = D.w_offd
-    w_offdd = D.w_offdd
-    w_boffdd = D.w_boffdd
-    w_Fr = D.w_Fr
-    body_dof = D.body_dof
-    body_mass = D.body_mass
-    body_inertia = D.body_inertia
-    body_gyro = D.body_gyro
-    body_pt = D.body_pt
-    ct_body = D.ct_body
-    el_row = D.el_row
-    el_law = D.el_law
-    el_par = D.el_par
-    el_state = D.el_state
-    l_ptr = D.l_ptr
-    l_idx = D.l_idx
-    l_val = D.l_val
-    l_pair = D.l_pair
-    l_dof = D.l_dof
-    l_d0 = D.l_d0
-    x_ptr = D.x_ptr
-    x_idx = D.x_idx
-    x_val = D.x_val
-    par = D.par
-    w_s = D.w_s
-    w_sdot = D.w_sdot
-    w_ct = D.w_ct
-    pos_q = D.pos_q
-    pos_v = D.pos_v
-    pos_s = D.pos_s
-    q = D.w_q
-    v = D.w_v
+    t_ptr = borrowed(D.t_ptr)
+    t_idx = borrowed(D.t_idx)
+    t_val = borrowed(D.t_val)
+    g_ptr = borrowed(D.g_ptr)
+    g_idx = borrowed(D.g_idx)
+    g_val = borrowed(D.g_val)
+    or_ptr = borrowed(D.or_ptr)
+    or_pair = borrowed(D.or_pair)
+    or_dof = borrowed(D.or_dof)
+    or_coef = borrowed(D.or_coef)
+    w_delta = borrowed(D.w_delta)
+    w_deltad = borrowed(D.w_deltad)
+    w_deltadd = borrowed(D.w_deltadd)
+    w_off = borrowed(D.w_off)
+    w_offd = borrowed(D.w_offd)
+    w_offdd = borrowed(D.w_offdd)
+    w_boffdd = borrowed(D.w_boffdd)
+    w_Fr = borrowed(D.w_Fr)
+    body_dof = borrowed(D.body_dof)
+    body_mass = borrowed(D.body_mass)
+    body_inertia = borrowed(D.body_inertia)
+    body_gyro = borrowed(D.body_gyro)
+    body_pt = borrowed(D.body_pt)
+    ct_body = borrowed(D.ct_body)
+    el_row = borrowed(D.el_row)
+    el_law = borrowed(D.el_law)
+    el_par = borrowed(D.el_par)
+    el_state = borrowed(D.el_state)
+    l_ptr = borrowed(D.l_ptr)
+    l_idx = borrowed(D.l_idx)
+    l_val = borrowed(D.l_val)
+    l_pair = borrowed(D.l_pair)
+    l_dof = borrowed(D.l_dof)
+    l_d0 = borrowed(D.l_d0)
+    x_ptr = borrowed(D.x_ptr)
+    x_idx = borrowed(D.x_idx)
+    x_val = borrowed(D.x_val)
+    par = borrowed(D.par)
+    w_s = borrowed(D.w_s)
+    w_sdot = borrowed(D.w_sdot)
+    w_ct = borrowed(D.w_ct)
+    pos_q = borrowed(D.pos_q)
+    pos_v = borrowed(D.pos_v)
+    pos_s = borrowed(D.pos_s)
+    q = borrowed(D.w_q)
+    v = borrowed(D.w_v)
     for i in range(nq):
         q[i] = x[pos_q[i]]
         v[i] = 0.0 if static else x[pos_v[i]]
-        D.w_Q[i] = 0.0
+        w_Q[i] = 0.0
     for i in range(D.ns):
         w_s[i] = x[pos_s[i]]
         w_sdot[i] = 0.0
     _frames(t, D, static)
-    ang = D.w_ang
+    ang = borrowed(D.w_ang)
     # offset rows and the body degrees of freedom
     for r in range(or_ptr.shape[0] - 1):
         o = 0.0
@@ -606,8 +628,8 @@ def _forces(t, x, D, static, want_diag, xdot):
         w_off[r] = o
         w_offd[r] = od
         w_offdd[r] = odd
-    b = D.w_b
-    bd = D.w_bd
+    b = borrowed(D.w_b)
+    bd = borrowed(D.w_bd)
     for i in range(nb):
         s = 0.0
         sd = 0.0
@@ -622,7 +644,7 @@ def _forces(t, x, D, static, want_diag, xdot):
         b[i] = s
         bd[i] = sd
         w_boffdd[i] = sdd
-        D.w_F[i] = 0.0
+        w_F[i] = 0.0
         w_Fr[i] = 0.0
     # contact bodies: z, roll from the rigid contact functions
     for c in range(D.n_ct):
@@ -643,7 +665,7 @@ def _forces(t, x, D, static, want_diag, xdot):
         _contact_columns(D, ct, ct_body[c], w1, w2, th1, th2, wpsi, False)
     if D.has_irr == 1 or D.has_kink == 1:
         _rail_geometry(t, D, static)        # overwrites the contact bodies' z, roll, w_ct
-    F = D.w_F
+    F = borrowed(D.w_F)
     # bodies: frame loads, inertia of the offsets' accelerations, spinning wheels
     for bi in range(body_pt.shape[0]):
         p = body_pt[bi]
@@ -658,7 +680,7 @@ def _forces(t, x, D, static, want_diag, xdot):
         if dof[0] >= 0:
             F[dof[0]] += m * (sy - w_boffdd[dof[0]])
         if dof[1] >= 0:
-            F[dof[1]] += m * (sz - w_boffdd[dof[1]]) + D.body_fz[bi]
+            F[dof[1]] += m * (sz - w_boffdd[dof[1]]) + body_fz[bi]
         if dof[2] >= 0:
             F[dof[2]] -= Ix * (V * V * ang[5, p] + w_boffdd[dof[2]])
         if dof[3] >= 0:
@@ -671,9 +693,9 @@ def _forces(t, x, D, static, want_diag, xdot):
             F[dof[2]] += gy * V * (bd[dof[4]] + V * ang[0, p])
             F[dof[4]] -= gy * V * (bd[dof[2]] + V * ang[4, p])
     # force elements
-    d = D.w_d
-    dd = D.w_dd
-    f = D.w_f
+    d = borrowed(D.w_d)
+    dd = borrowed(D.w_dd)
+    f = borrowed(D.w_f)
     for e in range(D.n_el):
         r0 = el_row[e]
         m = el_row[e + 1] - r0
@@ -704,7 +726,7 @@ def _forces(t, x, D, static, want_diag, xdot):
             for k in range(x_ptr[row], x_ptr[row + 1]):
                 w_Fr[x_idx[k]] -= x_val[k] * fl
     # generalised forces of the body forces (contact rows excepted: their T′ rows are empty)
-    Q = D.w_Q
+    Q = borrowed(D.w_Q)
     for i in range(nb):
         fi = F[i]
         for k in range(t_ptr[i], t_ptr[i + 1]):
@@ -719,20 +741,38 @@ def _forces(t, x, D, static, want_diag, xdot):
 def _contact_forces(t, D, c, want_diag, xdot, static):
     """Contact body c: the generalised forces of its eliminated z, φ and of the wheel–rail
     forces (:mod:`raildyn.simulation.wheel_rail`, the Talgo kernel's too; module docstring)."""
+    body_dof = borrowed(D.body_dof)
+    body_inertia = borrowed(D.body_inertia)
+    body_mass = borrowed(D.body_mass)
+    body_pt = borrowed(D.body_pt)
+    ct_body = borrowed(D.ct_body)
+    ct_solid = borrowed(D.ct_solid)
+    diag_r = borrowed(D.diag_r)
+    pos_v = borrowed(D.pos_v)
+    t_idx = borrowed(D.t_idx)
+    t_ptr = borrowed(D.t_ptr)
+    t_val = borrowed(D.t_val)
+    w_N = borrowed(D.w_N)
+    w_ckey = borrowed(D.w_ckey)
+    w_cout = borrowed(D.w_cout)
+    w_ct = borrowed(D.w_ct)
+    w_dT = borrowed(D.w_dT)
+    w_rail = borrowed(D.w_rail)
+    w_reuse = borrowed(D.w_reuse)
     V = _speed(D, t)[0]
     g = D.gravity
-    bi = D.ct_body[c]
-    dof = D.body_dof[bi]
+    bi = ct_body[c]
+    dof = body_dof[bi]
     iy = dof[0]
     iz = dof[1]
     ir = dof[2]
     iw = dof[4]
-    b = D.w_b
-    bd = D.w_bd
-    F = D.w_F
-    Fr = D.w_Fr
-    Q = D.w_Q
-    ct = D.w_ct[c]
+    b = borrowed(D.w_b)
+    bd = borrowed(D.w_bd)
+    F = borrowed(D.w_F)
+    Fr = borrowed(D.w_Fr)
+    Q = borrowed(D.w_Q)
+    ct = w_ct[c]
     u = ct[0]
     ud = ct[1]
     w1 = ct[2]
@@ -740,32 +780,32 @@ def _contact_forces(t, D, c, want_diag, xdot, static):
     th1 = ct[4]
     th2 = ct[5]
     wpsi = ct[6]
-    mr = D.body_mass[bi]
-    Ixr = D.body_inertia[bi, 0]
+    mr = body_mass[bi]
+    Ixr = body_inertia[bi, 0]
     w = b[iz]
     th = b[ir]
     thd = bd[ir]
     wd = bd[iz]
     psi = b[iw]
-    p = D.body_pt[bi]
-    ang = D.w_ang
+    p = body_pt[bi]
+    ang = borrowed(D.w_ang)
     azd = V * ang[0, p]
     psid = bd[iw]
-    solid = D.ct_solid[c]
+    solid = ct_solid[c]
     # the Jacobian's perturbed evaluations (w_reuse 1): a contact body whose inputs are
     # those of the unperturbed one (w_reuse 2 stored them) gives its stored forces
-    key = D.w_ckey[c]
-    reuse = D.w_reuse[0]
+    key = w_ckey[c]
+    reuse = w_reuse[0]
     if reuse != 0 and want_diag == 0:
         same = (key[0] == u and key[1] == ud and key[2] == psi and key[3] == psid
                 and key[4] == F[iz] and key[5] == F[ir] and key[6] == Fr[iz]
                 and key[7] == Fr[ir])
         if reuse == 1 and same:
-            out = D.w_cout[c]
-            for k in range(D.t_ptr[iy], D.t_ptr[iy + 1]):
-                Q[D.t_idx[k]] += D.t_val[k] * out[0]
-            for k in range(D.t_ptr[iw], D.t_ptr[iw + 1]):
-                Q[D.t_idx[k]] += D.t_val[k] * out[1]
+            out = w_cout[c]
+            for k in range(t_ptr[iy], t_ptr[iy + 1]):
+                Q[t_idx[k]] += t_val[k] * out[0]
+            for k in range(t_ptr[iw], t_ptr[iw + 1]):
+                Q[t_idx[k]] += t_val[k] * out[1]
             return int(out[2])
         if reuse == 2:
             key[0] = u
@@ -779,7 +819,7 @@ def _contact_forces(t, D, c, want_diag, xdot, static):
     # through the eliminated z, φ (Γ′) and the velocity terms
     qu = w1 * F[iz] + th1 * F[ir] - (mr * w1 * w2 + Ixr * th1 * th2) * ud * ud
     rails = D.has_irr == 1 or D.has_kink == 1
-    rl = D.w_rail[c]
+    rl = w_rail[c]
     if rails:
         # ẅ = Γw′ ü + a_w, θ̈ = Γθ′ ü + a_θ on the rails (their rates in a_w, a_θ), and the
         # kink's forcing m_var V² y_k″ (the Talgo kernel's terms)
@@ -787,8 +827,8 @@ def _contact_forces(t, D, c, want_diag, xdot, static):
     qpsi = wpsi * F[iz]
     uddc = 0.0
     if want_diag < 0:
-        for k in range(D.t_ptr[iy], D.t_ptr[iy + 1]):
-            uddc += D.t_val[k] * xdot[D.pos_v[D.t_idx[k]]]
+        for k in range(t_ptr[iy], t_ptr[iy + 1]):
+            uddc += t_val[k] * xdot[pos_v[t_idx[k]]]
     # vertical and roll rows of the eliminated w, θ (multipliers, eq. 5.19)
     Rw = mr * (w2 * ud * ud + w1 * uddc) - (F[iz] + Fr[iz])
     Rt = Ixr * (th2 * ud * ud + th1 * uddc) - (F[ir] + Fr[ir])
@@ -797,7 +837,7 @@ def _contact_forces(t, D, c, want_diag, xdot, static):
             uddc -= rl[8]               # ü relative to the kinked centre line
         Rw = mr * (rl[0] + w1 * uddc) - (F[iz] + Fr[iz])
         Rt = Ixr * (rl[1] + th1 * uddc) - (F[ir] + Fr[ir])
-    wk = D.w_wk
+    wk = borrowed(D.w_wk)
     for wi in range(2):
         # on the rails (_rail_geometry): the wheel's lateral velocity, its rail's vertical
         # rate subtracted (ẇ − ż_i) and its own table lookup u − y_i
@@ -810,31 +850,31 @@ def _contact_forces(t, D, c, want_diag, xdot, static):
                             ct[16 + wi], D.spin_radius, solid, D.estar, D.poisson, D.r0, D.e0,
                             D.gamma0, D.gamma_slope, D.conicity)
     # normal forces (wheel_rail.normal_forces), started from this body's previous call
-    warm = D.w_N[c, 0] > 0.0 and D.w_N[c, 1] > 0.0
+    warm = w_N[c, 0] > 0.0 and w_N[c, 1] > 0.0
     (NL, NR, dTL, dTR, XL, TL, ML, haL, hbL, XR, TR, MR, haR, hbR) = normal_forces(
-        wk, Rw, Rt, warm, D.w_N[c, 0], D.w_N[c, 1], D.w_dT[c, 0], D.w_dT[c, 1], D.mode,
+        wk, Rw, Rt, warm, w_N[c, 0], w_N[c, 1], w_dT[c, 0], w_dT[c, 1], D.mode,
         D.creep_law, D.shear, D.mu, D.correction, D.f11, D.f22, D.f23, D.f33, solid,
         D.joly_saturation)
-    D.w_N[c, 0] = NL
-    D.w_N[c, 1] = NR
-    D.w_dT[c, 0] = dTL
-    D.w_dT[c, 1] = dTR
+    w_N[c, 0] = NL
+    w_N[c, 1] = NR
+    w_dT[c, 0] = dTL
+    w_dT[c, 1] = dTR
     qu, qpsi, nlift = contact_generalised_forces(wk, D.mode, th1, w1, qu, qpsi, NL, NR, XL, TL,
                                                  ML, haL, hbL, XR, TR, MR, haR, hbR, want_diag,
                                                  D.diag_w, c)
     if want_diag != 0:
         ax = ang[3, p]
-        D.diag_r[c, 0] = w
-        D.diag_r[c, 1] = th
-        D.diag_r[c, 2] = psi
-        D.diag_r[c, 3] = V * V * ang[0, p] * math.cos(ax) + g * math.sin(ax)
-        D.diag_r[c, 4] = rl[7] if rails else u
-    for k in range(D.t_ptr[iy], D.t_ptr[iy + 1]):
-        Q[D.t_idx[k]] += D.t_val[k] * qu
-    for k in range(D.t_ptr[iw], D.t_ptr[iw + 1]):
-        Q[D.t_idx[k]] += D.t_val[k] * qpsi
+        diag_r[c, 0] = w
+        diag_r[c, 1] = th
+        diag_r[c, 2] = psi
+        diag_r[c, 3] = V * V * ang[0, p] * math.cos(ax) + g * math.sin(ax)
+        diag_r[c, 4] = rl[7] if rails else u
+    for k in range(t_ptr[iy], t_ptr[iy + 1]):
+        Q[t_idx[k]] += t_val[k] * qu
+    for k in range(t_ptr[iw], t_ptr[iw + 1]):
+        Q[t_idx[k]] += t_val[k] * qpsi
     if reuse == 2 and want_diag == 0:
-        out = D.w_cout[c]
+        out = w_cout[c]
         out[0] = qu
         out[1] = qpsi
         out[2] = nlift
@@ -847,17 +887,17 @@ def _accelerations(D):
     Cholesky factorisation in the permuted order; a (coordinate order) in ``D.w_acc``."""
     nq = D.nq
     bw = D.bw
-    B = D.w_B
-    mband0 = D.mband0
-    w_ct = D.w_ct
-    body_dof = D.body_dof
-    ct_body = D.ct_body
-    t_ptr = D.t_ptr
-    t_idx = D.t_idx
-    t_val = D.t_val
-    iperm = D.iperm
-    perm = D.perm
-    w_Q = D.w_Q
+    B = borrowed(D.w_B)
+    mband0 = borrowed(D.mband0)
+    w_ct = borrowed(D.w_ct)
+    body_dof = borrowed(D.body_dof)
+    ct_body = borrowed(D.ct_body)
+    t_ptr = borrowed(D.t_ptr)
+    t_idx = borrowed(D.t_idx)
+    t_val = borrowed(D.t_val)
+    iperm = borrowed(D.iperm)
+    perm = borrowed(D.perm)
+    w_Q = borrowed(D.w_Q)
     for i in range(nq):
         for k in range(bw + 1):
             B[i, k] = mband0[i, k]
@@ -870,7 +910,7 @@ def _accelerations(D):
                 bb = iperm[t_idx[k2]]
                 if bb <= a:
                     B[a, a - bb] += mv * t_val[k1] * t_val[k2]
-    rhs = D.w_acc
+    rhs = borrowed(D.w_acc)
     for i in range(nq):
         rhs[i] = w_Q[perm[i]]
     ok = band_cholesky(B, bw)
@@ -883,28 +923,37 @@ def rhs(t, x, D, xdot, want_diag, static):
     """dx/dt at (t, x) into ``xdot`` (module docstring). ``static``: instead the generalised
     forces at zero velocity in the q slots and the internal-state rates. ``want_diag`` as in
     :func:`_forces`. Returns the number of wheels with a negative normal force."""
-    D.w_reuse[0] = 0            # (a Jacobian interrupted by an error leaves no reuse on)
+    perm = borrowed(D.perm)
+    pos_q = borrowed(D.pos_q)
+    pos_s = borrowed(D.pos_s)
+    pos_v = borrowed(D.pos_v)
+    w_Q = borrowed(D.w_Q)
+    w_acc = borrowed(D.w_acc)
+    w_reuse = borrowed(D.w_reuse)
+    w_sdot = borrowed(D.w_sdot)
+    w_v = borrowed(D.w_v)
+    w_reuse[0] = 0            # (a Jacobian interrupted by an error leaves no reuse on)
     nlift = _forces(t, x, D, static, want_diag, xdot)
     if static:
         for i in range(D.nq):
-            xdot[D.pos_q[i]] = D.w_Q[i]
+            xdot[pos_q[i]] = w_Q[i]
         for i in range(D.ns):
-            xdot[D.pos_s[i]] = D.w_sdot[i]
+            xdot[pos_s[i]] = w_sdot[i]
         return nlift
     if want_diag < 0:
         return nlift
     _accelerations(D)
     for i in range(D.nq):
-        xdot[D.pos_q[i]] = D.w_v[i]
-        xdot[D.pos_v[D.perm[i]]] = D.w_acc[i]
+        xdot[pos_q[i]] = w_v[i]
+        xdot[pos_v[perm[i]]] = w_acc[i]
     if D.normal_passes > 1:
         # second pass: the normal forces with the first pass's accelerations
         nlift = _forces(t, x, D, False, -1, xdot)
         _accelerations(D)
         for i in range(D.nq):
-            xdot[D.pos_v[D.perm[i]]] = D.w_acc[i]
+            xdot[pos_v[perm[i]]] = w_acc[i]
     for i in range(D.ns):
-        xdot[D.pos_s[i]] = D.w_sdot[i]
+        xdot[pos_s[i]] = w_sdot[i]
     return nlift
 
 
@@ -939,27 +988,27 @@ def jacobian(t, x, D, J, band_offset, half_band=-1):
     nq = D.nq
     ns = D.ns
     hb = D.half_band if half_band < 0 or half_band > D.half_band else half_band
-    pat_ptr = D.pat_ptr
-    pat_idx = D.pat_idx
-    col_ptr = D.col_ptr
-    col_idx = D.col_idx
-    pos_v = D.pos_v
-    pos_s = D.pos_s
-    perm = D.perm
-    w_Q = D.w_Q
-    w_Q0 = D.w_Q0
-    w_sdot = D.w_sdot
-    w_S0 = D.w_S0
-    jac_typ = D.jac_typ
-    st_kind = D.st_kind
-    st_index = D.st_index
-    t_ptr = D.t_ptr
-    t_idx = D.t_idx
-    t_val = D.t_val
-    w_a0 = D.w_a0
-    w_dm = D.w_dm
-    body_dof = D.body_dof
-    ct_body = D.ct_body
+    pat_ptr = borrowed(D.pat_ptr)
+    pat_idx = borrowed(D.pat_idx)
+    col_ptr = borrowed(D.col_ptr)
+    col_idx = borrowed(D.col_idx)
+    pos_v = borrowed(D.pos_v)
+    pos_s = borrowed(D.pos_s)
+    perm = borrowed(D.perm)
+    w_Q = borrowed(D.w_Q)
+    w_Q0 = borrowed(D.w_Q0)
+    w_sdot = borrowed(D.w_sdot)
+    w_S0 = borrowed(D.w_S0)
+    jac_typ = borrowed(D.jac_typ)
+    st_kind = borrowed(D.st_kind)
+    st_index = borrowed(D.st_index)
+    t_ptr = borrowed(D.t_ptr)
+    t_idx = borrowed(D.t_idx)
+    t_val = borrowed(D.t_val)
+    w_a0 = borrowed(D.w_a0)
+    w_dm = borrowed(D.w_dm)
+    body_dof = borrowed(D.body_dof)
+    ct_body = borrowed(D.ct_body)
     D.w_reuse[0] = 2 if D.jac_contact_reuse == 1 else 0
     _forces(t, x, D, False, 0, D.w_jf0)
     D.w_reuse[0] = 1 if D.jac_contact_reuse == 1 else 0
@@ -981,11 +1030,11 @@ def jacobian(t, x, D, J, band_offset, half_band=-1):
             _jset(J, r, c, 0.0, band_offset)
     for i in range(nq):
         _jset(J, D.pos_q[i], pos_v[i], 1.0, band_offset)
-    xp = D.w_jxp
+    xp = borrowed(D.w_jxp)
     for i in range(n):
         xp[i] = x[i]
-    vec = D.w_vec
-    rhs_ = D.w_acc
+    vec = borrowed(D.w_vec)
+    rhs_ = borrowed(D.w_acc)
     for g in range(col_ptr.shape[0] - 1):
         for k in range(col_ptr[g], col_ptr[g + 1]):
             c = col_idx[k]
