@@ -55,3 +55,26 @@ def test_consist_on_irregular_track_records_the_rails_under_its_wheelsets(capsys
     s = x[None, :] + 30.0 * ds.time.values[:, None]
     expected = rail_positions(faded(irr, float(x.max()), 50.0), s)
     np.testing.assert_allclose(rails, expected, rtol=0, atol=1e-12)
+
+
+def test_consist_creep_law_per_wheel(capsys, tmp_path):
+    """[nonlinear.creep_laws] on a consist file: the named wheelset runs without creep forces
+    (zero through the run, while the others carry lateral ones) and the NetCDF file records
+    each wheel's law."""
+    text = (EX / "cooperrider_car.toml").read_text()
+    train = tmp_path / "car.toml"
+    train.write_text(text + '\n[nonlinear.creep_laws]\n"wheelset 1" = "none"\n')
+    rc = main(["simulate", str(train), "--track", str(EX / "curve_R1500.toml"), "--speed",
+               "40", "--t-end", "0.5", "--output-rate", "50", "--out", str(tmp_path / "run"),
+               "--json"])
+    assert rc == 0
+    assert json.loads(capsys.readouterr().out)["status"] == "completed"
+    ds = Simulation.from_netcdf(tmp_path / "run" / "simulation.nc").dataset
+    laws = ds["wheel_creep_law"].values
+    assert laws.shape == (4, 2) and list(laws[0]) == ["none", "none"]
+    assert set(laws[1:].ravel()) == {ds.attrs["creep_law"]}
+    for name in ("lateral_creep_force", "longitudinal_creep_force", "spin_creep_moment"):
+        assert np.all(ds[name].values[:, 0] == 0.0)       # (time, rodal, wheel)
+    # on the initial straight the others carry lateral creep forces (the longitudinal ones
+    # are µN there)
+    assert np.all(np.abs(ds["lateral_creep_force"].values[:, 1:]).max(axis=0) > 1.0)

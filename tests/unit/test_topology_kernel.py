@@ -531,6 +531,70 @@ def test_linearisation_on_straight_track_is_the_linear_model(which):
         assert np.max(np.abs(state_matrix(model, 2 * V) - A)) > 1e3 * np.max(err)
 
 
+def _perturbed_equilibrium(system, seed=3):
+    """The static equilibrium with every position and rate moved by up to 0.1 mm (mm/s):
+    non-zero creepages on every wheel."""
+    x0 = static_equilibrium(system, 0.0)
+    return x0 + 1e-4 * np.random.default_rng(seed).uniform(-1.0, 1.0, x0.shape)
+
+
+def test_creep_law_per_wheel():
+    """[nonlinear.creep_laws] gives wheels their own creep law. Naming every wheel gives the
+    forces of one law for all; switching one wheel's law off zeroes that wheel's creep
+    forces, changes its partner's (the normal forces balance both) and leaves every other
+    contact body's forces unchanged, at the same state (to the normal-force iteration's
+    1e-14, started from each system's previous call)."""
+    model = bogie_car()
+    nlp = model.description.nonlinear
+    every = TopologySystem(model, straight_track(), V, creep_law="polach")
+    x = _perturbed_equilibrium(every)
+
+    def system(*pairs):
+        return TopologySystem(model, straight_track(), V,
+                              nonlinear=dataclasses.replace(nlp, creep_laws=pairs))
+    named = system(("wheelset *", "polach"))
+    assert named.wheel_creep_laws == (("polach", "polach"),) * 4
+    xd_every, w_every, _, _ = every.diagnostics(0.0, x)
+    xd_named, w_named, _, _ = named.diagnostics(0.0, x)
+    np.testing.assert_allclose(xd_named, xd_every, rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(w_named, w_every, rtol=1e-9, atol=1e-12)
+
+    # a later key overrides an earlier one; the default (shen-hedrick-elkins) is not used
+    mixed = system(("wheelset *", "polach"), ("wheelset 2.left", "none"))
+    assert mixed.wheel_creep_laws[1] == ("none", "polach")
+    _, w, _, _ = mixed.diagnostics(0.0, x)
+    X, T, M = 7, 8, 9
+    assert np.all(w[1, 0, [X, T, M]] == 0.0)
+    assert np.all(np.abs(w_every[1, :, T]) > 1.0)          # N: the creepages are not zero
+    assert abs(w[1, 1, T] - w_every[1, 1, T]) > 1e-3 * abs(w_every[1, 1, T])
+    np.testing.assert_allclose(w[[0, 2, 3]], w_every[[0, 2, 3]], rtol=1e-9, atol=1e-12)
+
+
+def test_creep_law_per_wheel_refused_where_it_cannot_apply():
+    """A key that names no wheel, an unknown law, and per-wheel laws on the Talgo kernel
+    are each refused naming the field."""
+    model = bogie_car()
+    nlp = model.description.nonlinear
+    with pytest.raises(InputError, match=r'nonlinear\.creep_laws\."bogie 1".*names no wheel.*'
+                                         r"'wheelset 1'"):
+        TopologySystem(model, straight_track(), V,
+                       nonlinear=dataclasses.replace(nlp, creep_laws=(("bogie 1", "polach"),)))
+    raw = tomllib.loads((EXAMPLES / "talgo_like_5.toml").read_text())
+    raw.setdefault("nonlinear", {})["creep_laws"] = {"rodal 1": "coulomb"}
+    with pytest.raises(InputError, match=r'nonlinear\.creep_laws\."rodal 1".*got \'coulomb\''):
+        parse(raw)
+    raw["nonlinear"]["creep_laws"] = {"rodal 1": "none"}
+    train = parse(raw)
+    assert train.nonlinear.creep_laws == (("rodal 1", "none"),)
+    from raildyn.simulation import NonlinearSystem
+    with pytest.raises(InputError, match=r"creep_laws.*topology kernel only"):
+        NonlinearSystem(train, straight_track(), V)
+    system = TopologySystem(assemble_talgo(train), straight_track(), V)
+    assert system.contact_bodies[0] == "rodal 1"
+    assert system.wheel_creep_laws[0] == ("none", "none")
+    assert set(system.wheel_creep_laws[1]) == {"shen-hedrick-elkins"}
+
+
 @pytest.mark.parametrize("which", ["talgo", "bogie car", "jakobs"])
 def test_static_wheel_loads_sum_to_the_weight(which):
     """In the kernel's static equilibrium (tabulated contact) the wheels' vertical forces sum to

@@ -33,8 +33,9 @@ def _state(mode, law, gam=(0.0, 0.0), rr=(R0, R0), ee=(E0, E0), u=0.0, ud=0.0, p
     return wk
 
 
-def _solve(wk, Rw, Rt, mode, law, solid=1):
-    return normal_forces(wk, Rw, Rt, False, 0.0, 0.0, 0.0, 0.0, mode, law, G, MU, 1.0,
+def _solve(wk, Rw, Rt, mode, law, solid=1, law_right=None):
+    return normal_forces(wk, Rw, Rt, False, 0.0, 0.0, 0.0, 0.0, mode, law,
+                         law if law_right is None else law_right, G, MU, 1.0,
                          F11, F22, F23, F33, solid, 0)
 
 
@@ -73,6 +74,28 @@ def test_flange_contact_normal_forces_satisfy_the_balance(law):
     assert math.hypot(XL, TL) <= MU * NL * (1 + 1e-12)
     # Hertz semi-axes grow as N^(1/3) from those at 1 N
     assert aL == pytest.approx(wk[9] * NL ** (1 / 3), rel=1e-14)
+
+
+def test_each_wheel_has_its_own_creep_law_in_the_balance():
+    """The flanging wheelset above with the right wheel's creep law off (``"none"``): no creep
+    force on the right wheel, the left wheel's from its law at its own normal force, and the
+    balance (thesis eq. 5.19) holds with those forces — the Newton iteration's slopes are
+    each wheel's."""
+    lid, off = LAW_IDS["polach"], LAW_IDS["none"]
+    wk = _state(0, lid, gam=(0.9, 0.03), rr=(0.47, 0.452), ee=(0.745, 0.755), u=-8e-3,
+                ud=0.05, psi=4e-3, yaw_rate=0.02)
+    Rw, Rt = 1.1e5, -2.0e4
+    NL, NR, _, _, XL, TL, ML, *_, XR, TR, MR, aR, bR = _solve(wk, Rw, Rt, 0, lid, law_right=off)
+    assert NL > 0 and NR > 0
+    assert (XR, TR, MR) == (0.0, 0.0, 0.0) and abs(TL) > 1e3
+    assert wheel_creep(NL, wk, 0, 0, lid, G, MU, 1.0, F11, F22, F23, F33, 1, 0)[1] == TL
+    cL, sL, cR, sR = wk[3], wk[4], wk[15], wk[16]
+    f1 = NL * cL + NR * cR + TL * sL - Rw
+    f2 = NL * (wk[5] * cL - wk[1] * sL) + NR * (wk[17] * cR - wk[13] * sR) + TL * (
+        wk[5] * sL + wk[1] * cL) - Rt
+    assert abs(f1) < 1e-9 * Rw and abs(f2) < 1e-9 * Rw
+    both = _solve(wk, Rw, Rt, 0, lid)
+    assert abs(both[1] - NR) > 1e-3 * NR          # the right wheel's creep force moved N
 
 
 def test_generalised_forces_on_joly_contact_are_the_virtual_work():

@@ -20,7 +20,8 @@ def register(sub) -> None:
                    help="speeds [m/s]: a comma-separated list or START:STOP:STEP")
     p.add_argument("--output-rate", type=float, default=200.0,
                    help="output rate of the runs [Hz] (default 200; at least 50)")
-    p.add_argument("--creep-law", default=None, help="creep law name (default: the train's)")
+    p.add_argument("--creep-law", default=None, help="creep law name for every wheel "
+                   "(default: the train's, per wheel where it gives [nonlinear.creep_laws])")
     p.add_argument("--alpha", type=float, default=1.0,
                    help="Prud'homme factor alpha of the (sum Y)2m limit: 1 passenger "
                         "(default), 0.85 freight")

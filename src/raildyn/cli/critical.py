@@ -25,8 +25,9 @@ def register(sub) -> None:
                    "speed and STEP the speed step of a train's fixed-speed segments")
     p.add_argument("--contact", choices=("table", "joly"), default="table",
                    help="contact model of the nonlinear model (default table)")
-    p.add_argument("--creep-law", default=None, help="creep law name (default "
-                   "shen-hedrick-elkins, or the train's [nonlinear] creep_law)")
+    p.add_argument("--creep-law", default=None, help="creep law name for every wheel "
+                   "(default shen-hedrick-elkins, or the train's [nonlinear] creep_law with its "
+                   "[nonlinear.creep_laws])")
     p.add_argument("--t-end", type=float, default=10.0,
                    help="simulated time per bifurcation run [s] (default 10)")
     p.add_argument("--amplitudes", default="0.0005,0.006", metavar="SMALL,LARGE",

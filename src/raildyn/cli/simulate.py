@@ -25,7 +25,8 @@ def register(sub) -> None:
     p.add_argument("--method", default="cvode", help="cvode (default) or lsoda")
     p.add_argument("--output-rate", type=float, default=100.0, help="output points per s [Hz]")
     p.add_argument("--creep-law", default=None,
-                   help="creep law name (default: the train's [nonlinear] creep_law)")
+                   help="creep law name for every wheel (default: the train's [nonlinear] "
+                        "creep_law, with [nonlinear.creep_laws] for the wheels it names)")
     p.add_argument("--contact", default="table", help="table (profiles) or joly (linear)")
     p.add_argument("--kernel", default=None,
                    help="nonlinear kernel of a Talgo set: talgo (default) or topology; a "

@@ -33,12 +33,14 @@ def _ref_lines(ref) -> list[str]:
 
 def creep_law_name(desc, case) -> str:
     """The creep law the runs used: the one asked for, else the description's ``[nonlinear]``
-    one, else the rig's default (a rig file has no ``[nonlinear]`` table)."""
+    one (with the wheels ``[nonlinear.creep_laws]`` names), else the rig's default (a rig
+    file has no ``[nonlinear]`` table)."""
     if case.creep_law:
         return str(case.creep_law)
     nl = getattr(desc, "nonlinear", None)
     if nl is not None and getattr(nl, "creep_law", None):
-        return str(nl.creep_law)
+        own = "; ".join(f"{key}: {law}" for key, law in getattr(nl, "creep_laws", ()))
+        return str(nl.creep_law) + (f" ({own})" if own else "")
     from ..simulation.rig import RigSystem
     return RigSystem.__dataclass_fields__["creep_law"].default
 

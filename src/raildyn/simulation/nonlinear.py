@@ -674,8 +674,8 @@ def _forces(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, track
             start = False
             NL0 = NR0 = dTL0 = dTR0 = 0.0
         (NL, NR, dTL, dTR, XL, TL, ML, haL, hbL, XR, TR, MR, haR, hbR) = normal_forces(
-            wk, Rw, Rt, start, NL0, NR0, dTL0, dTR0, mode, law, Gm, mu, corr, fp[15], fp[16],
-            fp[17], fp[18], solid, 0)
+            wk, Rw, Rt, start, NL0, NR0, dTL0, dTR0, mode, law, law, Gm, mu, corr, fp[15],
+            fp[16], fp[17], fp[18], solid, 0)
         work[19 + nd, 2 * j] = NL
         work[19 + nd, 2 * j + 1] = NR
         work[20 + nd, 2 * j] = dTL

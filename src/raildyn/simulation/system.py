@@ -194,6 +194,12 @@ class NonlinearSystem:
         self.coords = TrainCoordinates(n)
         nd = self.coords.ndof
         nlp = tr.nonlinear
+        if nlp.creep_laws and self.creep_law is None:
+            key = nlp.creep_laws[0][0]
+            raise InputError(f'nonlinear.creep_laws."{key}"', "creep laws for some wheels run "
+                             "on the topology kernel only: simulate with kernel='topology' "
+                             "(raildyn simulate --kernel topology), or give one creep_law "
+                             "for every wheel", tr.source)
         self.creep_law_name, law = _law(nlp.creep_law if self.creep_law is None
                                         else self.creep_law)
         self.law = law

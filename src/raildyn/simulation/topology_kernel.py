@@ -184,6 +184,8 @@ LAYOUT = (
     # contact bodies
     ("ct_body", "body of each contact body"),
     ("ct_solid", "1 solid axle, 0 independent wheels"),
+    ("ct_law", "(n_ct, 2) creep law number of each contact body's left and right wheel "
+               "(raildyn.contact.creep LAW_IDS; 0 none)"),
     # elements
     ("el_law", "compiled law number (raildyn.model.kind_laws.LAW_IDS)"),
     ("el_row", "pointers of each element's local rows (n_el + 1)"),
@@ -215,7 +217,6 @@ LAYOUT = (
                          "(Johnson–Vermeulen) for creep laws 2 and 3, 0 keeps them linear")),
     ("gravity", "g [m/s²]"),
     ("mode", "contact model: 0 table, 1 Joly"),
-    ("creep_law", "creep law number (raildyn.contact.creep LAW_IDS; 0 none)"),
     ("r0", "nominal rolling radius [m]"),
     ("e0", "half distance of the contact points [m]"),
     ("estar", "E / (2 (1 − ν²)) [Pa]"),
@@ -747,6 +748,7 @@ def _contact_forces(t, D, c, want_diag, xdot, static):
     body_pt = borrowed(D.body_pt)
     ct_body = borrowed(D.ct_body)
     ct_solid = borrowed(D.ct_solid)
+    ct_law = borrowed(D.ct_law)
     diag_r = borrowed(D.diag_r)
     pos_v = borrowed(D.pos_v)
     t_idx = borrowed(D.t_idx)
@@ -845,7 +847,7 @@ def _contact_forces(t, D, c, want_diag, xdot, static):
         wd_w = wd - rl[3 + wi] if rails else wd
         u_w = rl[5 + wi] if rails else u
         # this body's table row, kept by the geometry pass (w_ct[c, 8:]: _KEEP columns)
-        wheel_contact_state(wk, wi, D.mode, D.creep_law, V, ud_w, wd_w, u_w, psi, psid + azd,
+        wheel_contact_state(wk, wi, D.mode, ct_law[c, wi], V, ud_w, wd_w, u_w, psi, psid + azd,
                             thd, th, ct[8 + wi], ct[10 + wi], ct[12 + wi], ct[14 + wi],
                             ct[16 + wi], D.spin_radius, solid, D.estar, D.poisson, D.r0, D.e0,
                             D.gamma0, D.gamma_slope, D.conicity)
@@ -853,8 +855,8 @@ def _contact_forces(t, D, c, want_diag, xdot, static):
     warm = w_N[c, 0] > 0.0 and w_N[c, 1] > 0.0
     (NL, NR, dTL, dTR, XL, TL, ML, haL, hbL, XR, TR, MR, haR, hbR) = normal_forces(
         wk, Rw, Rt, warm, w_N[c, 0], w_N[c, 1], w_dT[c, 0], w_dT[c, 1], D.mode,
-        D.creep_law, D.shear, D.mu, D.correction, D.f11, D.f22, D.f23, D.f33, solid,
-        D.joly_saturation)
+        ct_law[c, 0], ct_law[c, 1], D.shear, D.mu, D.correction, D.f11, D.f22, D.f23, D.f33,
+        solid, D.joly_saturation)
     w_N[c, 0] = NL
     w_N[c, 1] = NR
     w_dT[c, 0] = dTL

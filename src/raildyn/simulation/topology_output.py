@@ -292,6 +292,11 @@ def topology_dataset(system, run: dict, sensors=None):
     if s.shape[-1]:
         ds["internal_states"] = (("time", "internal"), np.asarray(s, float),
                                  {"units": "m", "long_name": "series-element states"})
+    laws = getattr(system, "wheel_creep_laws", ())
+    if any(law != system.creep_law_name for pair in laws for law in pair):
+        # [nonlinear.creep_laws] gave some wheels their own law (attrs creep_law: the others')
+        ds["wheel_creep_law"] = (("rodal", "wheel"), np.array(laws, dtype=str),
+                                 {"long_name": "creep law of each wheel"})
     return ds
 
 

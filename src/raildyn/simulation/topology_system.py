@@ -29,6 +29,7 @@ from ..model.builders import static_deflection
 from ..model.kind_laws import LAW_IDS, LAW_STATES, law_parameters
 from ..model.kinds import KINDS, LAWS, BuildContext
 from ..model.topology import BODY_DOFS, FRAME, TRACK, Reduction
+from ..spec.train import wheel_creep_laws
 from ..track.alignment import build_alignment
 from . import topology_kernel as tk
 from .events import StopEvent, contact_checks, max_abs_at
@@ -380,8 +381,9 @@ class TopologySystem:
         Tabulated rigid contact of the wheel and rail profiles with Hertz and a creep law, or
         Joly's geometry with Kalker's linear law (the linear model's contact).
     creep_law : str, optional
-        Name of a compiled creep law or ``"none"``; default the description's
-        ``[nonlinear] creep_law``.
+        Name of a compiled creep law or ``"none"``, for every wheel; default the description's
+        ``[nonlinear] creep_law``, with ``[nonlinear.creep_laws]`` for the wheels it names
+        (``wheel_creep_laws``: the law names of each contact body's left and right wheel).
     nonlinear : optional
         The ``[nonlinear]`` data (wheel profile, materials, friction); default
         ``model.description.nonlinear``.
@@ -507,6 +509,13 @@ class TopologySystem:
         self._row_names = [f"{b} {d}" for b, d in (rows_of[i] for i in range(nb))]
         ct_names, elim_rows, A, Tp = _contact_structure(red)
         self.contact_bodies = tuple(ct_names)
+        # each wheel's creep law: [nonlinear.creep_laws] over the default; an explicit
+        # creep_law= sets every wheel's
+        overrides = tuple(getattr(nlp, "creep_laws", ()) or ()) if creep_law is None else ()
+        self.wheel_creep_laws = tuple(wheel_creep_laws(self.creep_law_name, overrides,
+                                                       list(ct_names)))
+        ct_law = np.array([[_law(name)[1] for name in pair] for pair in self.wheel_creep_laws],
+                          dtype=np.int64).reshape(-1, 2)
         self._Tp = Tp
 
         # --- frame points, pairs, offsets of the multi-body constraint rows ---------------
@@ -647,7 +656,7 @@ class TopologySystem:
             speed=self.speed, acceleration=float(acceleration), speed_min=float(speed_min),
             body_fz=body_fz, normal_passes=int(normal_passes),
             joly_saturation=int(bool(joly_saturation)), gravity=float(gravity),
-            mode=0 if contact == "table" else 1, creep_law=int(self.law),
+            mode=0 if contact == "table" else 1, ct_law=ct_law,
             r0=float(con.r0), e0=float(con.e0),
             estar=float(E_young / (2.0 * (1.0 - nlp.poisson_ratio ** 2))),
             shear=float(nlp.shear_modulus), poisson=float(nlp.poisson_ratio), mu=self.friction,

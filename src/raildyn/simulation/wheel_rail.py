@@ -156,8 +156,15 @@ def _joly_saturated(law, xi, eta, sp, N, f11, f22, f23, f33, mu, solid):
 
 
 @numba.njit(cache=True, inline="always")
-def normal_forces(wk, Rw, Rt, warm, NL, NR, dTL, dTR, mode, law, shear, mu, corr, f11, f22,
-                  f23, f33, solid, jsat):
+def _independent_of_n(mode, law, jsat):
+    """Whether creep law ``law`` gives forces independent of the normal force: Joly's contact
+    unsaturated (``mode`` 1), or no creep law."""
+    return (mode == 1 and not (jsat == 1 and (law == 2 or law == 3))) or law == 0
+
+
+@numba.njit(cache=True, inline="always")
+def normal_forces(wk, Rw, Rt, warm, NL, NR, dTL, dTR, mode, law_left, law_right, shear, mu,
+                  corr, f11, f22, f23, f33, solid, jsat):
     """The normal forces (N_L, N_R) [N] of a contact body and its wheels' forces at them.
 
     The vertical and roll balance of the wheel forces N n + T t (thesis eq. 5.19):
@@ -174,9 +181,10 @@ def normal_forces(wk, Rw, Rt, warm, NL, NR, dTL, dTR, mode, law, shear, mu, corr
     slopes; then secants. It stops when the correction is below 1e-14 of the load — a few
     hundred times the rounding of the residual, and far below the normal-force changes of the
     Jacobian's difference steps (1.5e-8 of a state), which the forces must resolve — and
-    returns the forces evaluated at that iterate. When T does not depend on N (Joly's contact
-    unsaturated, or no creep law) one exact step is taken. ``wk`` holds both wheels' rows
-    (:func:`wheel_contact_state`); the law's arguments are :func:`wheel_creep`'s.
+    returns the forces evaluated at that iterate. When T does not depend on N on either wheel
+    (Joly's contact unsaturated, or no creep law) one exact step is taken. ``wk`` holds both
+    wheels' rows (:func:`wheel_contact_state`); ``law_left``, ``law_right`` are each wheel's
+    creep law number and the other law arguments :func:`wheel_creep`'s.
 
     Returns
     -------
@@ -204,12 +212,12 @@ def normal_forces(wk, Rw, Rt, warm, NL, NR, dTL, dTR, mode, law, shear, mu, corr
     settled = False
     XL = TL = ML = haL = hbL = 0.0
     XR = TR = MR = haR = hbR = 0.0
-    linear = (mode == 1 and not (jsat == 1 and (law == 2 or law == 3))) or law == 0
+    linear = _independent_of_n(mode, law_left, jsat) and _independent_of_n(mode, law_right, jsat)
     for it in range(30):
-        XL, TL, ML, haL, hbL = wheel_creep(NL, wk, 0, mode, law, shear, mu, corr, f11, f22,
-                                           f23, f33, solid, jsat)
-        XR, TR, MR, haR, hbR = wheel_creep(NR, wk, 12, mode, law, shear, mu, corr, f11, f22,
-                                           f23, f33, solid, jsat)
+        XL, TL, ML, haL, hbL = wheel_creep(NL, wk, 0, mode, law_left, shear, mu, corr, f11,
+                                           f22, f23, f33, solid, jsat)
+        XR, TR, MR, haR, hbR = wheel_creep(NR, wk, 12, mode, law_right, shear, mu, corr, f11,
+                                           f22, f23, f33, solid, jsat)
         f1 = a11 * NL + a12 * NR + wk[4] * TL + wk[16] * TR - Rw
         f2 = a21 * NL + a22 * NR + l1 * TL + l2 * TR - Rt
         if linear:
@@ -227,12 +235,12 @@ def normal_forces(wk, Rw, Rt, warm, NL, NR, dTL, dTR, mode, law, shear, mu, corr
         if not have_slope:
             dTL = 0.0
             if NL + hL > 0.0:
-                dTL = (wheel_creep(NL + hL, wk, 0, mode, law, shear, mu, corr, f11, f22, f23,
-                                   f33, solid, jsat)[1] - TL) / hL
+                dTL = (wheel_creep(NL + hL, wk, 0, mode, law_left, shear, mu, corr, f11, f22,
+                                   f23, f33, solid, jsat)[1] - TL) / hL
             dTR = 0.0
             if NR + hL > 0.0:
-                dTR = (wheel_creep(NR + hL, wk, 12, mode, law, shear, mu, corr, f11, f22, f23,
-                                   f33, solid, jsat)[1] - TR) / hL
+                dTR = (wheel_creep(NR + hL, wk, 12, mode, law_right, shear, mu, corr, f11, f22,
+                                   f23, f33, solid, jsat)[1] - TR) / hL
             have_slope = True
         elif it > 0:
             if abs(NL - NLo) > hL:
@@ -255,10 +263,10 @@ def normal_forces(wk, Rw, Rt, warm, NL, NR, dTL, dTR, mode, law, shear, mu, corr
     if not settled:
         # iteration cap reached (not seen in practice): forces at the last iterate, so that
         # N, the forces and the semi-axes stay consistent
-        XL, TL, ML, haL, hbL = wheel_creep(NL, wk, 0, mode, law, shear, mu, corr, f11, f22,
-                                           f23, f33, solid, jsat)
-        XR, TR, MR, haR, hbR = wheel_creep(NR, wk, 12, mode, law, shear, mu, corr, f11, f22,
-                                           f23, f33, solid, jsat)
+        XL, TL, ML, haL, hbL = wheel_creep(NL, wk, 0, mode, law_left, shear, mu, corr, f11,
+                                           f22, f23, f33, solid, jsat)
+        XR, TR, MR, haR, hbR = wheel_creep(NR, wk, 12, mode, law_right, shear, mu, corr, f11,
+                                           f22, f23, f33, solid, jsat)
     return NL, NR, dTL, dTR, XL, TL, ML, haL, hbL, XR, TR, MR, haR, hbR
 
 

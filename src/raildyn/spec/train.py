@@ -23,7 +23,7 @@ from .schema import (Field, ListOf, MapOf, Table, apply_overrides, read_toml, va
 
 __all__ = ["CarType", "RunningGearType", "AirSpringType", "NishimuraAirSpring", "NonlinearData", "InterCarType", "LinearContact",
            "EndRestraint", "Train", "Rig", "load", "parse", "TRAIN_SCHEMA", "RIG_SCHEMA",
-           "MIN_CARS", "MAX_CARS", "check_train_size"]
+           "MIN_CARS", "MAX_CARS", "check_train_size", "wheel_creep_laws"]
 
 # The end-rodal guidance law (eq. 5.4) uses the relative angle of the two cars at that end,
 # so a set needs at least two cars. The thesis (§5.2.2) asks for five because its recursive
@@ -162,6 +162,15 @@ NONLINEAR = Table({
                       default=0.3, minimum=0.01, maximum=1.5),
     "creep_law": Field("str", "", "creep law name (raildyn.contact.creep.CREEP_LAWS)",
                        default="shen-hedrick-elkins"),
+    "creep_laws": MapOf(Field("str", "", "creep law (a name of raildyn.contact.creep."
+                              "CREEP_LAWS or 'none') of the wheels the key names: a contact "
+                              "body's name as the run outputs name it (running_gear_body: "
+                              "'wheelset 3', 'rodal 5'; wildcards allowed, 'wheelset *'), "
+                              "optionally + '.left' or '.right' for one wheel; a later key "
+                              "overrides an earlier one; the others run on creep_law; "
+                              "topology kernel only"),
+                        doc="creep laws of some wheels, in place of creep_law",
+                        required=False, min_items=0),
     "air_spring_model": Field("choice", "", "vertical air-spring law: linear kz/dz or "
                               "Nishimura (needs [suspensions.*.nishimura]; the linear model "
                               "then carries its exact linearisation, internal states included)",
@@ -330,10 +339,50 @@ class NonlinearData:
     kalker_correction: float = 0.7
     friction: float = 0.3
     creep_law: str = "shen-hedrick-elkins"
+    creep_laws: tuple[tuple[str, str], ...] = ()
+    """``[nonlinear.creep_laws]``: (key, law) pairs in file order (:func:`wheel_creep_laws`)."""
     air_spring_model: str = "linear"
     u_max: float = 0.012
     contact_table: str | None = None
     contact_table_format: str = "dytsi-rsgeo"
+
+
+def _check_law_name(law: str, path: str, source: str | None) -> None:
+    """A known creep law's name or ``"none"``, else an InputError at ``path``."""
+    if law == "none":
+        return
+    from ..contact.creep import CREEP_LAWS, get_creep_law
+    try:
+        get_creep_law(law)
+    except InputError:
+        raise InputError(path, f"got {law!r}; expected one of {', '.join(CREEP_LAWS)} or "
+                         "'none' (no tangential forces)", source) from None
+
+
+def wheel_creep_laws(default: str, overrides, bodies, path: str = "nonlinear.creep_laws"
+                     ) -> list[tuple[str, str]]:
+    """The creep law of each wheel: [(left, right)] per contact body of ``bodies`` (names),
+    ``default`` where no key of ``overrides`` ((key, law) pairs, later keys winning) names
+    the wheel. A key is a shell-style pattern on the body's name (:func:`fnmatch.fnmatchcase`),
+    optionally with ``.left`` or ``.right`` for one wheel; a key that names no wheel is an
+    InputError naming it and the contact bodies.
+    """
+    from fnmatch import fnmatchcase
+    laws = [[default, default] for _ in bodies]
+    for key, law in overrides:
+        pattern, sides = key, (0, 1)
+        for suffix, side in ((".left", 0), (".right", 1)):
+            if key.endswith(suffix):
+                pattern, sides = key[: -len(suffix)], (side,)
+        hit = [i for i, name in enumerate(bodies) if fnmatchcase(name, pattern)]
+        if not hit:
+            shown = ", ".join(repr(b) for b in bodies[:6]) + (" …" if len(bodies) > 6 else "")
+            raise InputError(f'{path}."{key}"', f"names no wheel of this train; its contact "
+                             f"bodies are {shown} (each optionally with .left or .right)")
+        for i in hit:
+            for side in sides:
+                laws[i][side] = law
+    return [tuple(pair) for pair in laws]
 
 
 def nonlinear_data(d: Mapping[str, Any] | None, source: str | None) -> NonlinearData:
@@ -343,15 +392,12 @@ def nonlinear_data(d: Mapping[str, Any] | None, source: str | None) -> Nonlinear
     it) and ``creep_law`` to be a known law or ``"none"``."""
     if not d:
         return NonlinearData()
-    law = d.get("creep_law")
-    if law is not None and law != "none":
-        from ..contact.creep import CREEP_LAWS, get_creep_law
-        try:
-            get_creep_law(law)
-        except InputError:
-            raise InputError("nonlinear.creep_law", f"got {law!r}; expected one of "
-                             f"{', '.join(CREEP_LAWS)} or 'none' (no tangential forces)",
-                             source) from None
+    if d.get("creep_law") is not None:
+        _check_law_name(d["creep_law"], "nonlinear.creep_law", source)
+    laws = d.get("creep_laws") or {}
+    for key, name in laws.items():
+        _check_law_name(name, f'nonlinear.creep_laws."{key}"', source)
+    d = {**d, "creep_laws": tuple((str(k), str(v)) for k, v in laws.items())}
     if d.get("contact_table") is None and d.get("wheel_profile") is not None:
         from ..contact.profiles import check_profile_source
         d = {**d, "wheel_profile": check_profile_source(
