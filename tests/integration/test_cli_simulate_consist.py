@@ -59,8 +59,8 @@ def test_consist_on_irregular_track_records_the_rails_under_its_wheelsets(capsys
 
 def test_consist_creep_law_per_wheel(capsys, tmp_path):
     """[nonlinear.creep_laws] on a consist file: the named wheelset runs without creep forces
-    (zero through the run, while the others carry lateral ones) and the NetCDF file records
-    each wheel's law."""
+    (zero through the run, while the others carry lateral ones), the NetCDF file records
+    each wheel's law and the report names the wheels of their own law."""
     text = (EX / "cooperrider_car.toml").read_text()
     train = tmp_path / "car.toml"
     train.write_text(text + '\n[nonlinear.creep_laws]\n"wheelset 1" = "none"\n')
@@ -78,3 +78,7 @@ def test_consist_creep_law_per_wheel(capsys, tmp_path):
     # on the initial straight the others carry lateral creep forces (the longitudinal ones
     # are µN there)
     assert np.all(np.abs(ds["lateral_creep_force"].values[:, 1:]).max(axis=0) > 1.0)
+    # the report names the wheels of their own law
+    html = tmp_path / "report.html"
+    assert main(["report", str(tmp_path / "run"), "-o", str(html), "--train", str(train)]) == 0
+    assert "(other wheels: wheelset 1 left: none; wheelset 1 right: none)" in html.read_text()

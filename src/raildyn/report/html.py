@@ -451,6 +451,14 @@ def _simulation_section(path: Path, ds) -> str:
                          "", ""])
     attrs = ", ".join(f"{k} = {v}" for k, v in ds.attrs.items()
                       if k in ("train", "track", "speed", "creep_law", "contact"))
+    if "wheel_creep_law" in ds:            # [nonlinear.creep_laws]: the wheels of other laws
+        laws = ds["wheel_creep_law"].values
+        names = (ds["running_gear_body"].values if "running_gear_body" in ds.coords
+                 else np.arange(1, laws.shape[0] + 1))
+        own = [f"{names[i]} {side}: {laws[i, w]}" for i in range(laws.shape[0])
+               for w, side in enumerate(("left", "right"))
+               if laws[i, w] != ds.attrs.get("creep_law")]
+        attrs += f" (other wheels: {'; '.join(own)})"
     return (f"<p>{_esc(path.name)}: {_esc(attrs)}</p>"
             + (_table(["safety indicator", "value", "limit", "verdict"], rows, "safety")
                if rows else "") + _png(plot_time_histories(ds)))
