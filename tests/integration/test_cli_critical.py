@@ -25,6 +25,10 @@ def test_bifurcation_json_and_files(tmp_path):
     assert abs(d["linear_critical_speed"] - 112.76) < 0.05
     assert d["sustained_large"] == [False, False, True]
     assert d["nonlinear_critical_speed"] == 120.0 and d["bifurcation"] == "supercritical"
+    # every number with a unit is named in "units"
+    assert d["units"]["amplitude_large"] == "m" and d["units"]["speeds"] == "m/s"
+    assert d["units"]["nonlinear_critical_speed"] == "m/s" and d["units"]["wall_s"] == "s"
+    assert set(d["units"]) <= set(d)
     assert (tmp_path / "critical_speed_bifurcation.nc").is_file()
     assert (tmp_path / "critical_speed_bifurcation.png").stat().st_size > 1000
 
@@ -80,6 +84,8 @@ def test_a_ramp_stopped_early_says_so(tmp_path):
     assert "not determined: the run stopped at 100.0 m/s, before the ramp's end at 90.0" in text
     d = cut.to_json_dict()
     assert d["stopped_early"] is True and d["v_end_planned"] == 90.0
+    assert d["units"]["v_end_planned"] == "m/s" and d["units"]["deceleration"] == "m/s^2"
+    assert "amplitude_small" not in d["units"]         # only the keys this JSON has
     # and it can be written (NetCDF has no boolean attribute: --out crashed on it)
     import xarray as xr
     back = xr.load_dataset(cut.to_netcdf(tmp_path / "ramp.nc"))

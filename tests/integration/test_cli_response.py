@@ -21,8 +21,14 @@ def test_response_json_has_speed_and_every_output(capsys, tmp_path):
             + RESTRAIN)
     assert main(argv) == 0
     out = json.loads(capsys.readouterr().out)
-    assert set(out) == {"speed", "outputs", "N_MV"}
-    assert out["speed"] == 25.0
+    assert set(out) == {"name", "speed", "speed_units", "track_psd", "wavelength_band_m",
+                        "frequency_range_hz", "outputs", "N_MV"}
+    assert out["speed"] == 25.0 and out["speed_units"] == "m/s"
+    # the conditions of the run: which PSD, which band, over which frequencies
+    assert out["track_psd"] == "FRA-5" and out["wavelength_band_m"] == "2-200"
+    assert out["name"] == raildyn.load(EXAMPLES / "talgo_like_5.toml").name
+    lo, hi = out["frequency_range_hz"]
+    assert 0.0 < lo < hi
     names = list(out["outputs"])
     assert "car3.mid.ay" in names and "gear6.wheel_rail_lateral_force" in names
     assert len(names) == 5 * 3 * 2 + 6 * 3

@@ -31,6 +31,23 @@ def _ref_lines(ref) -> list[str]:
     return lines
 
 
+_JSON_UNITS = {
+    **{k: "m/s" for k in ("speeds", "nonlinear_critical_speed", "lower_bound",
+                          "small_oscillation_speed", "linear_critical_speed",
+                          "linear_critical_speed_linear_model",
+                          "linear_critical_speed_own_linearisation", "v_start", "v_end",
+                          "v_end_planned")},
+    **{k: "m" for k in ("initial_amplitudes", "amplitude_small", "amplitude_large",
+                        "threshold_m", "disturbance")},
+    "deceleration": "m/s^2", "t_end": "s", "wall_s": "s"}
+"""Units of the numbers in both methods' JSON (given there as ``units``)."""
+
+
+def _with_units(d: dict) -> dict:
+    """``d`` with ``units``: the unit of each of its keys that has one."""
+    return {**d, "units": {k: u for k, u in _JSON_UNITS.items() if k in d}}
+
+
 def creep_law_name(desc, case) -> str:
     """The creep law the runs used: the one asked for, else the description's ``[nonlinear]``
     one (with the wheels ``[nonlinear.creep_laws]`` names), else the rig's default (a rig
@@ -177,7 +194,7 @@ class BifurcationResult(_Saved):
         return self.summary()
 
     def to_json_dict(self) -> dict:
-        return {"method": "bifurcation", **_model_attrs(self.description, self.case),
+        return _with_units({"method": "bifurcation", **_model_attrs(self.description, self.case),
                 "speeds": [float(v) for v in self.speeds],
                 "initial_amplitudes": [float(a) for a in self.initial_amplitudes],
                 "amplitude_small": [_num(float(a)) for a in self.amplitude[:, 0]],
@@ -195,7 +212,7 @@ class BifurcationResult(_Saved):
                     self.linear.get("own_linearisation")),
                 "bifurcation": self.kind, "reason": self.reason,
                 "note": self.linear.get("note", ""), "t_end": self.case.t_end,
-                "threshold_m": self.threshold, "wall_s": self.wall_s}
+                "threshold_m": self.threshold, "wall_s": self.wall_s})
 
     def to_dataset(self):
         import xarray as xr
@@ -291,7 +308,7 @@ class RampResult(_Saved):
         return self.summary()
 
     def to_json_dict(self) -> dict:
-        return {"method": "ramp", **_model_attrs(self.description, self.case),
+        return _with_units({"method": "ramp", **_model_attrs(self.description, self.case),
                 "nonlinear_critical_speed": _num(self.nonlinear_critical_speed),
                 "linear_critical_speed": _num(self.linear_critical_speed),
                 "linear_critical_speed_linear_model": _num(self.linear.get("linear_model")),
@@ -303,7 +320,7 @@ class RampResult(_Saved):
                 "deceleration": self.deceleration, "disturbance": self.disturbance,
                 "threshold_m": self.threshold, "status": self.status,
                 "message": self.message, "method_note": self.method_note,
-                "note": self.linear.get("note", "")}
+                "note": self.linear.get("note", "")})
 
     def to_dataset(self):
         import xarray as xr

@@ -113,7 +113,14 @@ class ResponseResult:
         return output
 
     def to_json_dict(self) -> dict[str, Any]:
-        return {"speed": self.speed,
+        """The run's conditions (train, track PSD, wavelength band, frequency range) and every
+        output's r.m.s. with its unit, N_MV per sensor; units named beside the numbers."""
+        attrs = self.dataset.attrs
+        f = self.frequencies
+        return {"name": str(attrs.get("name", "")), "speed": self.speed, "speed_units": "m/s",
+                "track_psd": str(attrs.get("track_psd", "")),
+                "wavelength_band_m": str(attrs.get("wavelength_band_m", "none")),
+                "frequency_range_hz": [float(f[0]), float(f[-1])],
                 "outputs": {n: {"rms": float(r), "unit": str(u)} for n, r, u in
                             zip(self.output_names, self.dataset["rms"].values,
                                 self.dataset["unit"].values)},
