@@ -156,6 +156,29 @@ def test_single_dof_damping_for_a_target_damping_ratio():
     _fd_check(Evaluator(problem, [_sdof]), np.array([0.4]))
 
 
+def test_history_figure_has_a_margin_panel_only_with_constraints():
+    """The history figure's constraint-margin panel is drawn for a constrained problem and
+    left out without constraints (it was an empty panel)."""
+    from raildyn.plotting.optimisation import plot_optimisation
+    damping = {"kind": "damping", "speeds": [10.0], "modes": "all"}
+    variables = (Variable("c", 0.5, 100.0, "log", 1.0, 4.0),)
+    constrained = Problem(
+        variables=variables, objective=parse_quantity({"kind": "change"}, "objective",
+                                                      "objective"),
+        constraints=(parse_quantity({**damping, "minimum": 0.15}, "constraints[0]",
+                                    "constraint"),), fixed={}, cases=(("nominal", {}),))
+    free = Problem(variables=variables,
+                   objective=parse_quantity(damping, "objective", "objective"),
+                   constraints=(), fixed={}, cases=(("nominal", {}),))
+    labels = {}
+    for name, problem in (("constrained", constrained), ("free", free)):
+        fig = plot_optimisation(optimise(None, problem, builders=[_sdof]), "history")
+        labels[name] = [ax.get_ylabel() for ax in fig.axes]
+    assert len(labels["constrained"]) == 3 and "margin" in labels["constrained"][1]
+    assert len(labels["free"]) == 2 and not any("margin" in t for t in labels["free"])
+    assert labels["free"][-1] == "|df/du|"
+
+
 def _rig_yaw_for(vc_target, overrides=None):
     """kψ giving the rig the critical speed V_c, solved independently: brentq on the linear
     stability sweep's critical speed (raildyn.stability); stable up to 200 m/s counts as

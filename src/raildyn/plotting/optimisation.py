@@ -24,22 +24,25 @@ def plot_optimisation(result, kind: str = "history") -> Figure:
 
 
 def _history(result) -> Figure:
+    """Objective, constraint margins (a panel only when the problem has constraints) and the
+    gradient's norm per iteration."""
     ds = result.to_dataset()
-    fig = Figure(figsize=(7.5, 6.0))
-    axes = fig.subplots(3, 1, sharex=True)
+    constrained = bool(ds.constraint.size)
+    fig = Figure(figsize=(7.5, 6.0 if constrained else 4.4))
+    axes = fig.subplots(3 if constrained else 2, 1, sharex=True)
     it = ds.iteration.values
     axes[0].plot(it, ds.objective.values, "o-", ms=3)
     axes[0].set_ylabel(f"objective\n({result.objective_name})", fontsize=8)
-    for name in ds.constraint.values:
-        axes[1].plot(it, ds.constraint_margin.sel(constraint=name).values, "o-", ms=3,
-                     label=str(name))
-    axes[1].axhline(0.0, color="k", lw=0.8)
-    axes[1].set_ylabel("tightest margin\n(≥ 0 satisfied)", fontsize=8)
-    if ds.constraint.size:
+    if constrained:
+        for name in ds.constraint.values:
+            axes[1].plot(it, ds.constraint_margin.sel(constraint=name).values, "o-", ms=3,
+                         label=str(name))
+        axes[1].axhline(0.0, color="k", lw=0.8)
+        axes[1].set_ylabel("tightest margin\n(≥ 0 satisfied)", fontsize=8)
         axes[1].legend(fontsize=7)
-    axes[2].semilogy(it, np.maximum(ds.gradient_norm.values, 1e-16), "o-", ms=3)
-    axes[2].set_ylabel("|df/du|", fontsize=8)
-    axes[2].set_xlabel("iteration")
+    axes[-1].semilogy(it, np.maximum(ds.gradient_norm.values, 1e-16), "o-", ms=3)
+    axes[-1].set_ylabel("|df/du|", fontsize=8)
+    axes[-1].set_xlabel("iteration")
     for ax in axes:
         ax.grid(alpha=0.3)
     fig.suptitle(fitted(fig, f"{result.name}: {result.status}", 8), fontsize=8)
