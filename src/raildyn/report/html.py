@@ -453,8 +453,7 @@ def _simulation_section(path: Path, ds) -> str:
                       if k in ("train", "track", "speed", "creep_law", "contact"))
     if "wheel_creep_law" in ds:            # [nonlinear.creep_laws]: the wheels of other laws
         laws = ds["wheel_creep_law"].values
-        names = (ds["running_gear_body"].values if "running_gear_body" in ds.coords
-                 else np.arange(1, laws.shape[0] + 1))
+        names = ds["running_gear_body"].values        # a topology run's, as wheel_creep_law
         own = [f"{names[i]} {side}: {laws[i, w]}" for i in range(laws.shape[0])
                for w, side in enumerate(("left", "right"))
                if laws[i, w] != ds.attrs.get("creep_law")]

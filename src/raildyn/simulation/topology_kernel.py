@@ -393,10 +393,10 @@ def _frames(t, D, static):
 @numba.njit(cache=True, inline="always")
 def _contact_geometry(D, c, u, ud, psi):
     """Γw, Γθ and their derivatives at u (table or Joly): (w, w1, w2, th, th1, th2, w_ψ)."""
-    w_gder = borrowed(D.w_gder)
     if D.mode == 0:
-        _ppoly_into(D.w_gval, D.w_gder, D.tab_x0, D.tab_dx, D.tab_c, u)
+        w_gder = borrowed(D.w_gder)
         g = borrowed(D.w_gval)
+        _ppoly_into(g, w_gder, D.tab_x0, D.tab_dx, borrowed(D.tab_c), u)
         return (g[_W], g[_W1], w_gder[_W1], g[_TH], g[_TH1], w_gder[_TH1], 0.0)
     return (0.5 * D.w_uu * u * u + 0.5 * D.w_psipsi * psi * psi, D.w_uu * u, D.w_uu,
             D.kappa * u, D.kappa, 0.0, D.w_psipsi * psi)
