@@ -227,28 +227,38 @@ def central_jacobian(system, t, x, h=1e-7):
 
 
 def test_named_data_fields_are_the_layout():
-    """The kernel's data structure has exactly the fields of LAYOUT, each documented, and a
-    system fills every one of them (with arrays of the sizes its LAYOUT entry names)."""
-    names = [n for n, _ in tk.LAYOUT]
+    """The kernel's data structure has exactly the fields of LAYOUT, each typed and
+    documented, and a system fills every one of them (with arrays of the sizes its LAYOUT
+    entry names) with the type LAYOUT gives: the structure's one compiled type."""
+    names = [n for n, _, _ in tk.LAYOUT]
     assert len(names) == len(set(names))
     assert tuple(names) == tk.KernelData._fields
-    assert all(doc.strip() for _, doc in tk.LAYOUT)
+    assert all(doc.strip() for _, _, doc in tk.LAYOUT)
+    assert {code for _, code, _ in tk.LAYOUT} <= set(tk.FIELD_TYPES)
     system = TopologySystem(assemble_talgo(talgo_train()), straight_track(), V, contact="joly")
     D = system.data
     assert D.nq == len(system.model.coordinate_names)
     assert D.t_ptr.shape == (D.nb + 1,) and D.g_ptr.shape == (D.nb + 1,)
     assert D.el_row.shape == (D.n_el + 1,) and D.body_dof.shape[1] == 5
     assert D.n_ct == 6 and D.diag_w.shape == (6, 2, len(tk.DIAG_WHEEL))
-    # the compiled structure has the same fields, and shares the arrays with the Python view
-    struct_fields = [n for n, _ in tk.KernelStructType(
-        [(n, numba.typeof(getattr(D, n))) for n in names]).field_dict.items()]
-    assert struct_fields == names
+    # the compiled structure has the same fields and the one static type, and shares the
+    # arrays with the Python view
+    assert numba.typeof(system._kd) == tk.STRUCT_TYPE
+    assert list(tk.STRUCT_TYPE.field_dict) == names
     D.w_N[:] = 1.0
     assert np.all(D.w_N == 1.0)
     system.reset()
     assert np.all(D.w_N == 0.0)
     with pytest.raises(ValueError, match="LAYOUT"):
         tk.kernel_struct(dataclasses.make_dataclass("X", ["a"])(1))
+    # a field of another type than LAYOUT's is refused, naming it (the cached constructor and
+    # the direct callbacks are compiled for STRUCT_TYPE only)
+    with pytest.raises(ValueError, match="'w_N' is array\\(float32"):
+        tk.kernel_struct(D._replace(w_N=D.w_N.astype(np.float32)))
+    with pytest.raises(ValueError, match="'par' is array\\(float64, 1d, A\\)"):
+        tk.kernel_struct(D._replace(par=np.repeat(D.par, 2)[::2]))
+    with pytest.raises(ValueError, match="'nq' is float64"):
+        tk.kernel_struct(D._replace(nq=float(D.nq)))
 
 
 def _kind_fixture(kind, params):
@@ -780,3 +790,34 @@ def test_stop_events_are_declared_by_the_system():
     assert run["status"] == "divergence", run["message"]
     assert "wheelset 1: lateral displacement" in run["message"]
     assert "rodal" not in run["message"]
+
+
+def test_structure_and_direct_callbacks_load_from_numba_cache():
+    """A second process builds the kernel structure and runs the direct CVODE backend from
+    numba's on-disk cache: the structure's constructor and the two callbacks are loaded, not
+    compiled (they were compiled anew in every process, ~17 s on the 13-car set between
+    power cars, before the structure had one static type)."""
+    import subprocess
+    import sys
+    import textwrap
+    examples = Path(__file__).resolve().parents[2] / "examples"
+    code = textwrap.dedent(f"""
+        import raildyn
+        from raildyn.simulation import topology_direct as td, topology_kernel as tk
+        sim = raildyn.simulate({str(examples / "talgo_like_5.toml")!r},
+                               {str(examples / "curve_R1500.toml")!r}, speed=30.0, t_end=0.05,
+                               kernel="topology", contact="joly")
+        assert sim.dataset.attrs["integrator_backend"] == "cvode-direct"
+        rhs, jac = td.callbacks()
+        stats = tk._new_struct.stats
+        print(sum(stats.cache_hits.values()), sum(stats.cache_misses.values()),
+              rhs.cache_hits, jac.cache_hits)
+    """)
+    counts = []
+    for _ in range(2):      # the first run fills the cache if this checkout's is empty
+        proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                              timeout=600)
+        assert proc.returncode == 0, proc.stderr[-3000:]
+        counts.append([int(v) for v in proc.stdout.split()[-4:]])
+    hits, misses, rhs_hits, jac_hits = counts[1]
+    assert (hits, misses, rhs_hits, jac_hits) == (1, 0, 1, 1), counts

@@ -48,42 +48,45 @@ def struct_address(st):
     return _address_of(st)
 
 
-def _from_address(struct_type):
-    """An intrinsic turning an address from :func:`struct_address` back into the structure
-    (a new reference: released when the callback returns)."""
-    @intrinsic
-    def from_address(typingctx, addr):
-        sig = struct_type(types.int64)
+@intrinsic
+def _from_address(typingctx, addr):
+    """The kernel structure (:data:`~raildyn.simulation.topology_kernel.STRUCT_TYPE`) at an
+    address from :func:`struct_address` (a new reference: released when the callback
+    returns)."""
+    struct_type = tk.STRUCT_TYPE
+    sig = struct_type(types.int64)
 
-        def codegen(context, builder, signature, args):
-            st = cgutils.create_struct_proxy(struct_type)(context, builder)
-            st.meminfo = builder.inttoptr(args[0], st.meminfo.type)
-            value = st._getvalue()
-            context.nrt.incref(builder, struct_type, value)
-            return value
-        return sig, codegen
-    return from_address
+    def codegen(context, builder, signature, args):
+        st = cgutils.create_struct_proxy(struct_type)(context, builder)
+        st.meminfo = builder.inttoptr(args[0], st.meminfo.type)
+        value = st._getvalue()
+        context.nrt.incref(builder, struct_type, value)
+        return value
+    return sig, codegen
 
 
-@lru_cache(maxsize=4)
-def callbacks(struct_type):
-    """(rhs, jac) cfuncs with CVODE's signatures for kernel structures of ``struct_type``
-    (compiled once per process and type; the kernel they call is numba's cached code)."""
-    from_address = _from_address(struct_type)
-    i64p = cd._i64_ptr
-    f64p = cd._f64_ptr
-    nvector = cd._nvector
-    H_N, H_Z, H_JD, H_LD, H_SMU, H_JM, H_HB = (cd._H_NSTATES, cd._H_ZERO, cd._H_JDATA,
-                                               cd._H_LDIM, cd._H_SMU, cd._H_JMAT, cd._H_HB)
+@lru_cache(maxsize=1)
+def callbacks():
+    """(rhs, jac) cfuncs with CVODE's signatures for the kernel structure
+    (:data:`~raildyn.simulation.topology_kernel.STRUCT_TYPE`, the one type of every
+    structure); compiled once and cached on disk. Like the train kernel's
+    (:func:`raildyn.simulation.cvode_direct._callbacks`) they close over the kernel sources'
+    stamp only, an integer that is part of numba's cache key: numba checks a cached cfunc
+    against its own file, and the stamp makes an edit of the kernel's sources recompile them.
+    A kernel error returns -1 (CVODE then stops with a named failure)."""
+    stamp = cd._kernel_source_stamp()
 
-    @numba.cfunc(types.int32(types.float64, types.int64, types.int64, types.int64))
+    @numba.cfunc(types.int32(types.float64, types.int64, types.int64, types.int64),
+                 cache=True)
     def rhs(t, y, ydot, user_data):
-        d = numba.carray(i64p(user_data), (_DESC_LEN,))
-        n = d[H_N]
-        D = from_address(d[_H_STRUCT])
-        zero = d[H_Z]
-        x = nvector(d, y, n)
-        xd = nvector(d, ydot, n)
+        if stamp == 0:
+            return -1
+        d = numba.carray(cd._i64_ptr(user_data), (_DESC_LEN,))
+        n = d[cd._H_NSTATES]
+        D = _from_address(d[_H_STRUCT])
+        zero = d[cd._H_ZERO]
+        x = cd._nvector(d, y, n)
+        xd = cd._nvector(d, ydot, n)
         try:
             tk.rhs(t, x, D, xd, zero, zero != 0)
         except Exception:
@@ -91,17 +94,19 @@ def callbacks(struct_type):
         return 0
 
     @numba.cfunc(types.int32(types.float64, types.int64, types.int64, types.int64,
-                             types.int64, types.int64, types.int64, types.int64))
+                             types.int64, types.int64, types.int64, types.int64), cache=True)
     def jac(t, y, fy, jmat, user_data, tmp1, tmp2, tmp3):
-        d = numba.carray(i64p(user_data), (_DESC_LEN,))
-        if jmat != d[H_JM]:
+        if stamp == 0:
             return -1
-        n = d[H_N]
-        D = from_address(d[_H_STRUCT])
-        J = numba.carray(f64p(d[H_JD]), (n, d[H_LD]))
-        x = nvector(d, y, n)
+        d = numba.carray(cd._i64_ptr(user_data), (_DESC_LEN,))
+        if jmat != d[cd._H_JMAT]:
+            return -1
+        n = d[cd._H_NSTATES]
+        D = _from_address(d[_H_STRUCT])
+        J = numba.carray(cd._f64_ptr(d[cd._H_JDATA]), (n, d[cd._H_LDIM]))
+        x = cd._nvector(d, y, n)
         try:
-            tk.jacobian(t, x, D, J, d[H_SMU], d[H_HB])
+            tk.jacobian(t, x, D, J, d[cd._H_SMU], d[cd._H_HB])
         except Exception:
             return -1
         return 0
@@ -112,6 +117,9 @@ def callbacks(struct_type):
 def descriptor(system, keep) -> np.ndarray:
     """The int64 descriptor of a TopologySystem (header of cvode_direct, the structure's
     address); ``keep`` collects what must stay alive while CVODE runs."""
+    if numba.typeof(system._kd) != tk.STRUCT_TYPE:
+        raise TypeError(f"kernel structure of type {numba.typeof(system._kd)}, not the "
+                        "kernel's STRUCT_TYPE")
     keep.append(system._kd)
     d = np.zeros(_DESC_LEN, dtype=np.int64)
     d[cd._H_NSTATES] = system.n_states

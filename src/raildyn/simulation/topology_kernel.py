@@ -109,6 +109,7 @@ import math
 from collections import namedtuple
 
 import numba
+import numpy as np
 from numba.core import types
 from numba.experimental import structref
 
@@ -125,8 +126,8 @@ from .nonlinear import (
 from .borrowed import borrowed
 from .wheel_rail import contact_generalised_forces, normal_forces, wheel_contact_state
 
-__all__ = ["DIAG_BODY", "DIAG_WHEEL", "LAYOUT", "KernelData", "KernelStruct",
-           "diagnostics_pass", "jacobian", "kernel_struct", "record", "rhs"]
+__all__ = ["DIAG_BODY", "DIAG_WHEEL", "FIELD_TYPES", "LAYOUT", "STRUCT_TYPE", "KernelData",
+           "KernelStruct", "diagnostics_pass", "jacobian", "kernel_struct", "record", "rhs"]
 
 DIAG_WHEEL = ("Q", "Y", "N", "contact_angle", "xi", "eta", "spin", "X", "T", "M", "a", "b")
 """Columns of the per-wheel diagnostics (n_contact, 2, 12): the Talgo kernel's."""
@@ -139,169 +140,186 @@ _W, _TH, _GL, _RL, _EL, _CXL, _CYL, _W1, _TH1 = 0, 1, 3, 5, 7, 13, 15, 17, 18
 _KEEP = (_GL, _GL + 1, _RL, _RL + 1, _EL, _EL + 1, _CXL, _CXL + 1, _CYL, _CYL + 1)
 _NKEEP = 10
 
+FIELD_TYPES = {
+    "i": types.int64, "f": types.float64,
+    "i1": types.int64[::1], "i2": types.int64[:, ::1],
+    "f1": types.float64[::1], "f2": types.float64[:, ::1], "f3": types.float64[:, :, ::1],
+}
+"""The type codes of :data:`LAYOUT`: int64 or float64 scalars, C-contiguous arrays of 1–3
+dimensions."""
+
 LAYOUT = (
+    # (name, type code of FIELD_TYPES, meaning)
     # sizes
-    ("nq", "number of independent coordinates q"),
-    ("nb", "number of body degrees of freedom b"),
-    ("ns", "number of internal states"),
-    ("n_ct", "number of contact bodies (wheelsets, rodales)"),
-    ("n_el", "number of force elements"),
+    ("nq", "i", "number of independent coordinates q"),
+    ("nb", "i", "number of body degrees of freedom b"),
+    ("ns", "i", "number of internal states"),
+    ("n_ct", "i", "number of contact bodies (wheelsets, rodales)"),
+    ("n_el", "i", "number of force elements"),
     # state layout
-    ("pos_q", "state index of each q"),
-    ("pos_v", "state index of each q̇"),
-    ("pos_s", "state index of each internal state (length ≥ 1)"),
+    ("pos_q", "i1", "state index of each q"),
+    ("pos_v", "i1", "state index of each q̇"),
+    ("pos_s", "i1", "state index of each internal state (length ≥ 1)"),
     # kinematics b = T′ q + b_off
-    ("t_ptr", "CSR row pointers of T′ (nb + 1)"),
-    ("t_idx", "CSR columns (q) of T′"),
-    ("t_val", "CSR values of T′"),
-    ("g_ptr", "CSR row pointers of −A⁻¹ restricted to the offset rows (nb + 1)"),
-    ("g_idx", "CSR columns (offset rows)"),
-    ("g_val", "CSR values"),
-    ("or_ptr", "pointers of the terms of each offset row (n_off + 1)"),
-    ("or_pair", "frame pair of each term"),
-    ("or_dof", "body dof (0 y … 4 yaw) of each term"),
-    ("or_coef", "coefficient of each term"),
+    ("t_ptr", "i1", "CSR row pointers of T′ (nb + 1)"),
+    ("t_idx", "i1", "CSR columns (q) of T′"),
+    ("t_val", "f1", "CSR values of T′"),
+    ("g_ptr", "i1", "CSR row pointers of −A⁻¹ restricted to the offset rows (nb + 1)"),
+    ("g_idx", "i1", "CSR columns (offset rows)"),
+    ("g_val", "f1", "CSR values"),
+    ("or_ptr", "i1", "pointers of the terms of each offset row (n_off + 1)"),
+    ("or_pair", "i1", "frame pair of each term"),
+    ("or_dof", "i1", "body dof (0 y … 4 yaw) of each term"),
+    ("or_coef", "f1", "coefficient of each term"),
     # track frames
-    ("pt_x", "positions along the train of the frame points [m]"),
-    ("pair_b", "point of the body's station of each frame pair"),
-    ("pair_m", "point of the other station of each frame pair"),
-    ("pair_mid", "mid point of each frame pair"),
-    ("pair_h", "body reference height above the rail plane of each pair [m]"),
-    ("s_rear", "track position of the train's x = 0 at t = 0 [m]"),
-    ("trk_s_start", "alignment: segment starts [m]"),
-    ("trk_kappa0", "alignment: curvature at segment start [1/m]"),
-    ("trk_dkappa", "alignment: curvature slope [1/m²]"),
-    ("trk_cross0", "alignment: cross level at segment start [m]"),
-    ("trk_dcross", "alignment: cross-level slope [-]"),
-    ("trk_heading0", "alignment: heading at segment start [rad]"),
-    ("trk_contact_distance", "alignment: 2 e0 [m]"),
+    ("pt_x", "f1", "positions along the train of the frame points [m]"),
+    ("pair_b", "i1", "point of the body's station of each frame pair"),
+    ("pair_m", "i1", "point of the other station of each frame pair"),
+    ("pair_mid", "i1", "mid point of each frame pair"),
+    ("pair_h", "f1", "body reference height above the rail plane of each pair [m]"),
+    ("s_rear", "f", "track position of the train's x = 0 at t = 0 [m]"),
+    ("trk_s_start", "f1", "alignment: segment starts [m]"),
+    ("trk_kappa0", "f1", "alignment: curvature at segment start [1/m]"),
+    ("trk_dkappa", "f1", "alignment: curvature slope [1/m²]"),
+    ("trk_cross0", "f1", "alignment: cross level at segment start [m]"),
+    ("trk_dcross", "f1", "alignment: cross-level slope [-]"),
+    ("trk_heading0", "f1", "alignment: heading at segment start [rad]"),
+    ("trk_contact_distance", "f", "alignment: 2 e0 [m]"),
     # bodies
-    ("body_pt", "frame point of each body's station"),
-    ("body_dof", "(n_bodies, 5) index in b of y, z, roll, pitch, yaw (−1: held)"),
-    ("body_mass", "mass of each body [kg]"),
-    ("body_inertia", "(n_bodies, 3) Ix, Iy, Iz [kg m²]"),
-    ("body_gyro", "spin inertia / wheel radius of each body [kg m]"),
+    ("body_pt", "i1", "frame point of each body's station"),
+    ("body_dof", "i2", "(n_bodies, 5) index in b of y, z, roll, pitch, yaw (−1: held)"),
+    ("body_mass", "f1", "mass of each body [kg]"),
+    ("body_inertia", "f2", "(n_bodies, 3) Ix, Iy, Iz [kg m²]"),
+    ("body_gyro", "f1", "spin inertia / wheel radius of each body [kg m]"),
     # contact bodies
-    ("ct_body", "body of each contact body"),
-    ("ct_solid", "1 solid axle, 0 independent wheels"),
-    ("ct_law", "(n_ct, 2) creep law number of each contact body's left and right wheel "
+    ("ct_body", "i1", "body of each contact body"),
+    ("ct_solid", "i1", "1 solid axle, 0 independent wheels"),
+    ("ct_law", "i2", "(n_ct, 2) creep law number of each contact body's left and right wheel "
                "(raildyn.contact.creep LAW_IDS; 0 none)"),
     # elements
-    ("el_law", "compiled law number (raildyn.model.kind_laws.LAW_IDS)"),
-    ("el_row", "pointers of each element's local rows (n_el + 1)"),
-    ("el_par", "offset of each element's parameters in par"),
-    ("el_state", "offset of each element's internal states"),
-    ("par", "all elements' law parameters"),
-    ("l_ptr", "CSR row pointers of L (local rows over b)"),
-    ("l_idx", "CSR columns (b) of L"),
-    ("l_val", "CSR values of L"),
-    ("l_pair", "frame pair of each entry of L (−1: none)"),
-    ("l_dof", "body dof (0 … 4) of each entry of L"),
-    ("l_d0", "reference deflection of each local row (couplers: their static deflection)"),
-    ("x_ptr", "CSR row pointers of the reaction-only rows (roll = 'track' markers)"),
-    ("x_idx", "CSR columns of the reaction-only rows"),
-    ("x_val", "CSR values of the reaction-only rows"),
+    ("el_law", "i1", "compiled law number (raildyn.model.kind_laws.LAW_IDS)"),
+    ("el_row", "i1", "pointers of each element's local rows (n_el + 1)"),
+    ("el_par", "i1", "offset of each element's parameters in par"),
+    ("el_state", "i1", "offset of each element's internal states"),
+    ("par", "f1", "all elements' law parameters"),
+    ("l_ptr", "i1", "CSR row pointers of L (local rows over b)"),
+    ("l_idx", "i1", "CSR columns (b) of L"),
+    ("l_val", "f1", "CSR values of L"),
+    ("l_pair", "i1", "frame pair of each entry of L (−1: none)"),
+    ("l_dof", "i1", "body dof (0 … 4) of each entry of L"),
+    ("l_d0", "f1", "reference deflection of each local row (couplers: their static deflection)"),
+    ("x_ptr", "i1", "CSR row pointers of the reaction-only rows (roll = 'track' markers)"),
+    ("x_idx", "i1", "CSR columns of the reaction-only rows"),
+    ("x_val", "f1", "CSR values of the reaction-only rows"),
     # mass
-    ("mband0", "constant mass matrix T′ᵀ M_b T′ in band storage of the permuted order"),
-    ("bw", "half bandwidth of the mass matrix"),
-    ("perm", "permuted order of q for the mass solve"),
-    ("iperm", "inverse of perm"),
+    ("mband0", "f2", "constant mass matrix T′ᵀ M_b T′ in band storage of the permuted order"),
+    ("bw", "i", "half bandwidth of the mass matrix"),
+    ("perm", "i1", "permuted order of q for the mass solve"),
+    ("iperm", "i1", "inverse of perm"),
     # physics constants
-    ("speed", "V0: speed at t = 0 [m/s]"),
-    ("acceleration", "dV/dt of the speed ramp V(t) = max(V0 + a t, V_min) [m/s²]"),
-    ("speed_min", "V_min, the floor of the speed ramp [m/s]"),
-    ("body_fz", "dead vertical load on each body beyond its weight (+ up) [N]"),
-    ("normal_passes", ("passes of the normal forces per call: 1 without the accelerations, "
-                       "2 with those of the first pass in the multipliers (the rig)")),
-    ("joly_saturation", ("Joly contact: 1 saturates the linear Kalker forces at μN "
-                         "(Johnson–Vermeulen) for creep laws 2 and 3, 0 keeps them linear")),
-    ("gravity", "g [m/s²]"),
-    ("mode", "contact model: 0 table, 1 Joly"),
-    ("r0", "nominal rolling radius [m]"),
-    ("e0", "half distance of the contact points [m]"),
-    ("estar", "E / (2 (1 − ν²)) [Pa]"),
-    ("shear", "G [Pa]"),
-    ("poisson", "ν [-]"),
-    ("mu", "friction coefficient [-]"),
-    ("correction", "Kalker coefficient factor [-]"),
-    ("kappa", "Joly: roll slope ∂θ/∂u [rad/m]"),
-    ("w_uu", "Joly: ∂²w/∂u² [1/m]"),
-    ("w_psipsi", "Joly: ∂²w/∂ψ² [m/rad²]"),
-    ("gamma_slope", "Joly: ∂γ/∂u [rad/m]"),
-    ("conicity", "Joly: equivalent conicity [-]"),
-    ("gamma0", "Joly: nominal contact angle [rad]"),
-    ("f11", "Kalker f11 [N]"),
-    ("f22", "Kalker f22 [N]"),
-    ("f23", "Kalker f23 [N m]"),
-    ("f33", "Kalker f33 [N m²]"),
-    ("spin_radius", "rolling radius of a centred solid axle [m]"),
-    ("tab_x0", "contact table: first u [m]"),
-    ("tab_dx", "contact table: u step [m]"),
-    ("tab_c", "contact table: cubic coefficients (4, n, 19)"),
+    ("speed", "f", "V0: speed at t = 0 [m/s]"),
+    ("acceleration", "f", "dV/dt of the speed ramp V(t) = max(V0 + a t, V_min) [m/s²]"),
+    ("speed_min", "f", "V_min, the floor of the speed ramp [m/s]"),
+    ("body_fz", "f1", "dead vertical load on each body beyond its weight (+ up) [N]"),
+    ("normal_passes", "i", ("passes of the normal forces per call: 1 without the accelerations, "
+                            "2 with those of the first pass in the multipliers (the rig)")),
+    ("joly_saturation", "i", ("Joly contact: 1 saturates the linear Kalker forces at μN "
+                              "(Johnson–Vermeulen) for creep laws 2 and 3, 0 keeps them linear")),
+    ("gravity", "f", "g [m/s²]"),
+    ("mode", "i", "contact model: 0 table, 1 Joly"),
+    ("r0", "f", "nominal rolling radius [m]"),
+    ("e0", "f", "half distance of the contact points [m]"),
+    ("estar", "f", "E / (2 (1 − ν²)) [Pa]"),
+    ("shear", "f", "G [Pa]"),
+    ("poisson", "f", "ν [-]"),
+    ("mu", "f", "friction coefficient [-]"),
+    ("correction", "f", "Kalker coefficient factor [-]"),
+    ("kappa", "f", "Joly: roll slope ∂θ/∂u [rad/m]"),
+    ("w_uu", "f", "Joly: ∂²w/∂u² [1/m]"),
+    ("w_psipsi", "f", "Joly: ∂²w/∂ψ² [m/rad²]"),
+    ("gamma_slope", "f", "Joly: ∂γ/∂u [rad/m]"),
+    ("conicity", "f", "Joly: equivalent conicity [-]"),
+    ("gamma0", "f", "Joly: nominal contact angle [rad]"),
+    ("f11", "f", "Kalker f11 [N]"),
+    ("f22", "f", "Kalker f22 [N]"),
+    ("f23", "f", "Kalker f23 [N m]"),
+    ("f33", "f", "Kalker f33 [N m²]"),
+    ("spin_radius", "f", "rolling radius of a centred solid axle [m]"),
+    ("tab_x0", "f", "contact table: first u [m]"),
+    ("tab_dx", "f", "contact table: u step [m]"),
+    ("tab_c", "f3", "contact table: cubic coefficients (4, n, 19)"),
     # work arrays (written by the kernel)
-    ("w_q", "q"), ("w_v", "q̇"), ("w_s", "internal states"), ("w_sdot", "their rates"),
-    ("w_Q", "generalised forces"), ("w_acc", "accelerations (permuted order)"),
-    ("w_B", "mass band / Cholesky factor"), ("w_b", "b"), ("w_bd", "ḃ"),
-    ("w_boffdd", "b̈_off"), ("w_F", "body forces"), ("w_Fr", "reaction-only body forces"),
-    ("w_off", "offset rows o"), ("w_offd", "ȯ"), ("w_offdd", "ö"),
-    ("w_delta", "(n_pairs, 5) δ"), ("w_deltad", "δ̇"), ("w_deltadd", "δ̈"),
-    ("w_ps", "track positions of the frame points"), ("w_ang", "(6, n_pts) frame angles"),
-    ("w_d", "local deflections"), ("w_dd", "local rates"), ("w_f", "local forces"),
-    ("w_ct", ("(n_ct, 18) contact geometry: u, u̇, Γw′, Γw″, Γθ′, Γθ″, w_ψ, m_var, then the "
-              "table's γ, r, e, curvatures x and y of the left and right wheels")),
-    ("w_gval", "table values"), ("w_gder", "table derivatives"),
-    ("w_wk", "per-wheel contact scratch (32)"),
-    ("w_N", "(n_ct, 2) normal forces of the last call"),
-    ("w_dT", "(n_ct, 2) dT/dN of the last call"),
-    ("diag_w", "(n_ct, 2, 12) wheel diagnostics (DIAG_WHEEL)"),
-    ("diag_r", "(n_ct, 5) contact-body diagnostics (DIAG_BODY)"),
-    ("jac_typ", "typical size of each state for the difference steps [m, rad, m/s, rad/s]"),
-    ("w_jf0", "Jacobian scratch: ẋ at the point"), ("w_jf1", "Jacobian scratch: perturbed ẋ"),
-    ("w_jxp", "Jacobian scratch: perturbed state"),
-    ("half_band", "half bandwidth of the Jacobian kept (states)"),
-    ("st_kind", "kind of each state: 0 position, 1 velocity, 2 internal"),
-    ("st_index", "coordinate or internal-state number of each state"),
-    ("col_ptr", "pointers of the states of each colour of the Jacobian (n_colours + 1)"),
-    ("col_idx", "states of each colour"),
-    ("pat_ptr", "pointers of each state's force rows (n_states + 1)"),
-    ("pat_idx", "force rows (Q 0 … nq − 1, then the internal-state rates) each state reaches"),
-    ("w_Q0", "Jacobian: Q at the point"), ("w_S0", "Jacobian: internal rates at the point"),
-    ("w_a0", "Jacobian: accelerations at the point"), ("w_vec", "Jacobian: ∂Q/∂x_c"),
-    ("w_dm", "Jacobian: ∂m_var/∂u of each contact body"),
-    ("jac_contact_reuse", ("1: the Jacobian's perturbed evaluations reuse the forces of the "
-                           "contact bodies whose inputs they leave unchanged (exact); 0: not")),
-    ("w_reuse", ("(1,) Jacobian: 2 store each contact body's inputs and forces, 1 reuse them "
-                 "where the inputs are unchanged, 0 neither")),
-    ("w_ckey", "(n_ct, 8) Jacobian: contact body inputs u, u̇, ψ, ψ̇, F_z, F_φ, F_z, F_φ (reaction)"),
-    ("w_cout", "(n_ct, 3) Jacobian: contact body generalised forces on u, ψ and lift-offs"),
+    ("w_q", "f1", "q"), ("w_v", "f1", "q̇"), ("w_s", "f1", "internal states"),
+    ("w_sdot", "f1", "their rates"),
+    ("w_Q", "f1", "generalised forces"), ("w_acc", "f1", "accelerations (permuted order)"),
+    ("w_B", "f2", "mass band / Cholesky factor"), ("w_b", "f1", "b"), ("w_bd", "f1", "ḃ"),
+    ("w_boffdd", "f1", "b̈_off"), ("w_F", "f1", "body forces"),
+    ("w_Fr", "f1", "reaction-only body forces"),
+    ("w_off", "f1", "offset rows o"), ("w_offd", "f1", "ȯ"), ("w_offdd", "f1", "ö"),
+    ("w_delta", "f2", "(n_pairs, 5) δ"), ("w_deltad", "f2", "δ̇"), ("w_deltadd", "f2", "δ̈"),
+    ("w_ps", "f1", "track positions of the frame points"),
+    ("w_ang", "f2", "(6, n_pts) frame angles"),
+    ("w_d", "f1", "local deflections"), ("w_dd", "f1", "local rates"),
+    ("w_f", "f1", "local forces"),
+    ("w_ct", "f2", ("(n_ct, 18) contact geometry: u, u̇, Γw′, Γw″, Γθ′, Γθ″, w_ψ, m_var, then the "
+                    "table's γ, r, e, curvatures x and y of the left and right wheels")),
+    ("w_gval", "f1", "table values"), ("w_gder", "f1", "table derivatives"),
+    ("w_wk", "f1", "per-wheel contact scratch (32)"),
+    ("w_N", "f2", "(n_ct, 2) normal forces of the last call"),
+    ("w_dT", "f2", "(n_ct, 2) dT/dN of the last call"),
+    ("diag_w", "f3", "(n_ct, 2, 12) wheel diagnostics (DIAG_WHEEL)"),
+    ("diag_r", "f2", "(n_ct, 5) contact-body diagnostics (DIAG_BODY)"),
+    ("jac_typ", "f1", "typical size of each state for the difference steps [m, rad, m/s, rad/s]"),
+    ("w_jf0", "f1", "Jacobian scratch: ẋ at the point"),
+    ("w_jf1", "f1", "Jacobian scratch: perturbed ẋ"),
+    ("w_jxp", "f1", "Jacobian scratch: perturbed state"),
+    ("half_band", "i", "half bandwidth of the Jacobian kept (states)"),
+    ("st_kind", "i1", "kind of each state: 0 position, 1 velocity, 2 internal"),
+    ("st_index", "i1", "coordinate or internal-state number of each state"),
+    ("col_ptr", "i1", "pointers of the states of each colour of the Jacobian (n_colours + 1)"),
+    ("col_idx", "i1", "states of each colour"),
+    ("pat_ptr", "i1", "pointers of each state's force rows (n_states + 1)"),
+    ("pat_idx", "i1", ("force rows (Q 0 … nq − 1, then the internal-state rates) each state "
+                       "reaches")),
+    ("w_Q0", "f1", "Jacobian: Q at the point"),
+    ("w_S0", "f1", "Jacobian: internal rates at the point"),
+    ("w_a0", "f1", "Jacobian: accelerations at the point"), ("w_vec", "f1", "Jacobian: ∂Q/∂x_c"),
+    ("w_dm", "f1", "Jacobian: ∂m_var/∂u of each contact body"),
+    ("jac_contact_reuse", "i", ("1: the Jacobian's perturbed evaluations reuse the forces of the "
+                                "contact bodies whose inputs they leave unchanged (exact); 0: not")),
+    ("w_reuse", "i1", ("(1,) Jacobian: 2 store each contact body's inputs and forces, 1 reuse them "
+                       "where the inputs are unchanged, 0 neither")),
+    ("w_ckey", "f2", ("(n_ct, 8) Jacobian: contact body inputs u, u̇, ψ, ψ̇, F_z, F_φ, F_z, F_φ "
+                      "(reaction)")),
+    ("w_cout", "f2", "(n_ct, 3) Jacobian: contact body generalised forces on u, ψ and lift-offs"),
     # track irregularities and kink (module docstring, "Track irregularities and kinks")
-    ("has_irr", "1: track irregularities (the rails' splines irr_c), 0: a perfect track"),
-    ("irr_x0", "irregularities: first grid distance [m]"),
-    ("irr_dx", "irregularities: grid step [m]"),
-    ("irr_c", ("irregularities: cubic coefficients (4, n, 8) of y_L, y_R, z_L, z_R [m] and "
-               "their s-derivatives (raildyn.simulation.excitation.rail_spline)")),
-    ("has_kink", "1: a kink of the track centre line under the contact bodies"),
-    ("kink_amp", "kink: amplitude A [m]"),
-    ("kink_pos", "kink: distance where it starts [m]"),
-    ("kink_len", "kink: length [m]"),
-    ("st_x", "position along the train of each station's track inputs [m] (length ≥ 1)"),
-    ("e_ptr", "CSR row pointers of the local rows' track-input terms (n_rows + 1)"),
-    ("e_inp", "input of each term: 3 × station + channel (alignment, level, cross level)"),
-    ("e_val", "coefficient of the input in the deflection (the element's E)"),
-    ("e_slope", "coefficient of the input's slope d/ds in the deflection (E_slope) [m]"),
-    ("e_rate", "coefficient of the input's rate in the local velocity (E_rate, else E)"),
-    ("w_inp", "(3, n_inputs ≥ 1) track inputs r [m], slopes r′ [-], rates ṙ [m/s]"),
-    ("w_rail", ("(n_ct, 9) contact body on the rails: a_w, a_θ (ẅ = Γw′ ü + a_w), lateral "
-                "velocity for the creepages, ż_L, ż_R, table lookups u_L, u_R, u relative to "
-                "the rails, V² y_k″ of the kink")),
-    ("w_ival", "rails' spline values (8)"), ("w_ider", "rails' spline derivatives (8)"),
-    ("w_gvalR", "right wheel's table values (19)"),
-    ("w_gderR", "right wheel's table derivatives (19)"),
+    ("has_irr", "i", "1: track irregularities (the rails' splines irr_c), 0: a perfect track"),
+    ("irr_x0", "f", "irregularities: first grid distance [m]"),
+    ("irr_dx", "f", "irregularities: grid step [m]"),
+    ("irr_c", "f3", ("irregularities: cubic coefficients (4, n, 8) of y_L, y_R, z_L, z_R [m] and "
+                     "their s-derivatives (raildyn.simulation.excitation.rail_spline)")),
+    ("has_kink", "i", "1: a kink of the track centre line under the contact bodies"),
+    ("kink_amp", "f", "kink: amplitude A [m]"),
+    ("kink_pos", "f", "kink: distance where it starts [m]"),
+    ("kink_len", "f", "kink: length [m]"),
+    ("st_x", "f1", "position along the train of each station's track inputs [m] (length ≥ 1)"),
+    ("e_ptr", "i1", "CSR row pointers of the local rows' track-input terms (n_rows + 1)"),
+    ("e_inp", "i1", "input of each term: 3 × station + channel (alignment, level, cross level)"),
+    ("e_val", "f1", "coefficient of the input in the deflection (the element's E)"),
+    ("e_slope", "f1", "coefficient of the input's slope d/ds in the deflection (E_slope) [m]"),
+    ("e_rate", "f1", "coefficient of the input's rate in the local velocity (E_rate, else E)"),
+    ("w_inp", "f2", "(3, n_inputs ≥ 1) track inputs r [m], slopes r′ [-], rates ṙ [m/s]"),
+    ("w_rail", "f2", ("(n_ct, 9) contact body on the rails: a_w, a_θ (ẅ = Γw′ ü + a_w), lateral "
+                      "velocity for the creepages, ż_L, ż_R, table lookups u_L, u_R, u relative to "
+                      "the rails, V² y_k″ of the kink")),
+    ("w_ival", "f1", "rails' spline values (8)"), ("w_ider", "f1", "rails' spline derivatives (8)"),
+    ("w_gvalR", "f1", "right wheel's table values (19)"),
+    ("w_gderR", "f1", "right wheel's table derivatives (19)"),
 )
 
-KernelData = namedtuple("KernelData", [name for name, _ in LAYOUT])
-"""The kernel's named data as Python sees it (fields and meaning: :data:`LAYOUT`); the
-kernel takes the same fields as a :class:`KernelStruct` (:func:`kernel_struct`)."""
+KernelData = namedtuple("KernelData", [name for name, _, _ in LAYOUT])
+"""The kernel's named data as Python sees it (fields, types and meaning: :data:`LAYOUT`);
+the kernel takes the same fields as a :class:`KernelStruct` (:func:`kernel_struct`)."""
 
 
 @structref.register
@@ -317,17 +335,49 @@ class KernelStruct(structref.StructRefProxy):
     named tuple of ~100 arrays costs ~15 µs per call from Python)."""
 
 
-structref.define_proxy(KernelStruct, KernelStructType, [name for name, _ in LAYOUT])
+structref.define_proxy(KernelStruct, KernelStructType, [name for name, _, _ in LAYOUT])
+
+STRUCT_TYPE = KernelStructType([(name, FIELD_TYPES[code]) for name, code, _ in LAYOUT])
+"""The one numba type of every kernel structure (the field types of :data:`LAYOUT`): fixed,
+so that the structure's constructor and the direct CVODE callbacks
+(:mod:`raildyn.simulation.topology_direct`) are compiled once and cached on disk."""
+
+
+@numba.njit(cache=True)
+def _new_struct(fields):
+    # numba's own constructor of a proxy class is compiled in every process (~10 s for ~150
+    # fields); this cached one is loaded instead
+    return KernelStruct(*fields)
 
 
 def kernel_struct(data: KernelData) -> KernelStruct:
     """The :class:`KernelStruct` of ``data`` (same arrays, shared: writes from Python into an
-    array of ``data`` are seen by the kernel). Field names are checked against
-    :data:`LAYOUT`."""
-    names = [name for name, _ in LAYOUT]
+    array of ``data`` are seen by the kernel). Field names and types are checked against
+    :data:`LAYOUT` (``ValueError`` naming the field)."""
+    names = [name for name, _, _ in LAYOUT]
     if tuple(names) != tuple(getattr(data, "_fields", ())):
         raise ValueError("kernel data fields differ from LAYOUT")
-    return KernelStruct(*[getattr(data, n) for n in names])
+    values = tuple(getattr(data, n) for n in names)
+    for (name, code, _), value in zip(LAYOUT, values):
+        if not _has_type(value, code):
+            raise ValueError(f"kernel data field {name!r} is {numba.typeof(value)}; LAYOUT "
+                             f"gives {FIELD_TYPES[code]}")
+    st = _new_struct(values)
+    if numba.typeof(st) != STRUCT_TYPE:         # (what _has_type does not see)
+        raise ValueError(f"kernel structure of type {numba.typeof(st)}, not STRUCT_TYPE")
+    return st
+
+
+def _has_type(value, code: str) -> bool:
+    """Whether ``value`` has the numba type of ``code`` (:data:`FIELD_TYPES`), checked with
+    numpy (numba's typeof of ~160 fields costs milliseconds)."""
+    if len(code) == 1:
+        if code == "i":
+            return isinstance(value, (int, np.int64)) and not isinstance(value, bool)
+        return isinstance(value, (float, np.float64))
+    return (isinstance(value, np.ndarray) and value.ndim == int(code[1])
+            and value.dtype == (np.int64 if code[0] == "i" else np.float64)
+            and value.flags.c_contiguous and value.flags.writeable and value.flags.aligned)
 
 
 @numba.njit(cache=True, inline="always")

@@ -910,10 +910,8 @@ class TopologySystem:
 
     def direct_callbacks(self):
         """(rhs, jac) cfuncs of the direct CVODE backend (:mod:`.topology_direct`)."""
-        import numba
-
         from .topology_direct import callbacks
-        return callbacks(numba.typeof(self._kd))
+        return callbacks()
 
     def direct_descriptor(self, keep):
         """The descriptor the direct CVODE callbacks read (:mod:`.topology_direct`)."""
