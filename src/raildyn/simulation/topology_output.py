@@ -316,7 +316,7 @@ def add_coupling_outputs(ds, system, run: dict):
     frames roll about the track centre line, the car's reference height is the articulation
     line's depth below its centre of mass); z_j is unchanged (no vertical curvature).
     """
-    from ..track.alignment import angles_by_distance
+    from ..track.alignment import heading
     names = list(system.model.coordinate_names)
     topo = system.reduction.topology
     ys = [i for i, nm in enumerate(names) if nm.startswith("y") and nm[1:].isdigit()]
@@ -327,14 +327,14 @@ def add_coupling_outputs(ds, system, run: dict):
     cars = carbodies(topo)
     gears = [bb for bb in topo.bodies if bb.kind == "rodal"]
     V = system.speed
-    ka = system.alignment.kernel_arrays()
     yy = np.array(q[:, ys], float, copy=True)
     for j in range(n):
         car = cars[min(j, n - 2)]
         s_c = system.rear_position + car.x + V * t
         s_j = system.rear_position + gears[j].x + V * t
         s_m = 0.5 * (s_c + s_j)
-        ang = angles_by_distance(np.concatenate([s_c, s_m, s_j]), *ka)[2].reshape(3, -1)
+        # (compiled: the Python form took 0.45 s for a 6 s run of the 13-car set)
+        ang = heading(system.alignment, np.concatenate([s_c, s_m, s_j])).reshape(3, -1)
         yy[:, j] -= (s_j - s_c) / 6.0 * (4.0 * (ang[1] - ang[0]) + (ang[2] - ang[0]))
     ds = ds.assign_coords(coupling=("coupling", np.arange(1, n + 1)))
     ds["coupling_lateral_displacement"] = (("time", "coupling"), yy, {
