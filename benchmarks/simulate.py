@@ -31,7 +31,6 @@
 
 from __future__ import annotations
 
-import math
 import time
 import tomllib
 from pathlib import Path
@@ -178,10 +177,9 @@ def _irregular(distance=IRREGULAR_LENGTH, speed=IRREGULAR_SPEED):
 def _scaling(sizes=(7, 14, 28, 56), t_end=SCALING_T):
     from raildyn.simulation import simulate
     from raildyn.spec.train import parse
-    from raildyn.track.spec import load_track, parse_track
+    from raildyn.track.spec import parse_track
     raw_t = tomllib.loads((EX / "curve_R1500.toml").read_text())
-    raw_t["segments"][0]["length"] = 800.0
-    track = parse_track(raw_t)
+    raw_t["segments"][0]["length"] = 800.0       # (the longer initial straight)
     raw = tomllib.loads((EX / "talgo_like_5.toml").read_text())
     out = {}
     for n_rod in sizes:
