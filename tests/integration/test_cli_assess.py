@@ -205,3 +205,34 @@ def test_a_run_stopped_by_a_safety_event_fails_the_assessment():
     assert not r.passed and not r.assessed and r.stopped_unsafe() == []
     assert r.table().splitlines()[-1].startswith("not every quantity")
     assert AssessmentResult.from_rows(rows[:1], [None]).passed
+
+
+def test_exit_code_reports_the_verdict(monkeypatch, capsys):
+    """``--exit-code``: status 3 when the assessment does not pass (a run stopped by a
+    running-safety event; a speed not assessed), 0 when it passes; without the flag 0
+    whatever the verdict. The assessment itself is replaced by results built from rows."""
+    import raildyn.assessment
+    from raildyn.cli.assess import NOT_PASSED
+    from raildyn.indicators.en14363 import QUANTITIES
+    from raildyn.results.assessment import AssessmentResult
+    ok = {k: {"value": 1.0, "limit": 2.0, "pass": True, "where": "wheelset 1"}
+          for k in QUANTITIES}
+    passing = [dict(speed=40.0, status="completed", message="", quantities=ok)]
+    stopped = passing + [dict(speed=50.0, status="lift_off", message="wheel lift-off",
+                              quantities=dict(list(ok.items())[:1]))]
+    exceeded = [dict(speed=40.0, status="completed", message="", quantities={
+        **ok, "sum_y_2m": {"value": 3.0, "limit": 2.0, "pass": False, "where": "wheelset 1"}})]
+    unassessed = passing + [dict(speed=50.0, status="solver_failure", message="CVODE",
+                                 quantities={})]
+    argv = ["assess", str(EXAMPLES / "talgo_like_13.toml"), "--track",
+            str(EXAMPLES / "curve_R1500.toml"), "--speeds", "40,50"]
+    for rows, expected in ((passing, 0), (stopped, NOT_PASSED), (exceeded, NOT_PASSED),
+                           (unassessed, NOT_PASSED)):
+        result = AssessmentResult.from_rows(rows, [None] * len(rows))
+        assert result.passed == (expected == 0)
+        monkeypatch.setattr(raildyn.assessment, "assess", lambda *a, _r=result, **k: _r)
+        assert main(argv + ["--exit-code"]) == expected
+        assert main(argv) == 0
+        assert main(argv + ["--json", "--exit-code"]) == expected
+    assert NOT_PASSED not in (0, 1, 2)
+    capsys.readouterr()

@@ -8,6 +8,10 @@ import sys
 from ..spec.vehicles import load
 from ._common import add_overrides, emit, parse_overrides
 
+#: Exit status of ``--exit-code`` when the assessment does not pass (1 and 2 are the
+#: command line's own failures: a run-time failure, an input error).
+NOT_PASSED = 3
+
 
 def register(sub) -> None:
     p = sub.add_parser("assess", help="EN 14363-style assessment: nonlinear runs over a track "
@@ -28,6 +32,11 @@ def register(sub) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     p.add_argument("--out", help="folder for assessment.nc, the runs' NetCDF files and "
                    "assessment.png")
+    p.add_argument("--exit-code", action="store_true",
+                   help=f"exit with status {NOT_PASSED} when the assessment does not pass (a "
+                   "limit exceeded, a run stopped by a running-safety event, or a speed not "
+                   "assessed), for scripts; without it the status is 0 whenever the "
+                   "assessment ran")
     add_overrides(p)
     p.set_defaults(func=run)
 
@@ -49,4 +58,5 @@ def run(args) -> int:
     result = assess(train, args.track, _speeds(args.speeds), output_rate=args.output_rate,
                     creep_law=args.creep_law, alpha=args.alpha,
                     progress=sys.stderr.isatty() and not args.json)
-    return emit(args, result, result.save_figures)
+    rc = emit(args, result, result.save_figures)
+    return NOT_PASSED if args.exit_code and not result.passed else rc
