@@ -324,7 +324,9 @@ def simulate_rig(system: RigSystem, speed, t_end, *, initial_state=None, acceler
     system.system.reset()
 
     def rhs(t, y, yp):
-        kernel_rhs(t, y, fp, yp, 0, False)
+        # scikit-sundae's y is read-only: a writeable copy keeps the kernel's one compiled
+        # array type (a read-only one compiles rhs and _forces anew, ~1 min on 2 cores)
+        kernel_rhs(t, y.copy(), fp, yp, 0, False)
 
     lim = system.u_limit
     X = np.zeros((n_out, 4))

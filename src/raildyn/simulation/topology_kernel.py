@@ -381,6 +381,15 @@ def _has_type(value, code: str) -> bool:
 
 
 @numba.njit(cache=True, inline="always")
+def _run_time(D, value):
+    """``value`` as a run-time integer. numba compiles a function once per literal argument
+    of each call site (a ``0`` or ``False`` passed from compiled code is a literal type), so
+    the kernel's own calls pass their flags through this: one compiled :func:`_forces` and
+    one :func:`rhs` instead of six and three, minutes of a new machine's first compile."""
+    return value + 0 * D.nq
+
+
+@numba.njit(cache=True, inline="always")
 def _speed(D, t):
     """(V(t), distance run since t = 0) of the speed ramp V(t) = max(V0 + a t, V_min)
     [m/s, m] (a = 0: a constant speed)."""
@@ -1000,7 +1009,7 @@ def rhs(t, x, D, xdot, want_diag, static):
         xdot[pos_v[perm[i]]] = w_acc[i]
     if D.normal_passes > 1:
         # second pass: the normal forces with the first pass's accelerations
-        nlift = _forces(t, x, D, False, -1, xdot)
+        nlift = _forces(t, x, D, static, _run_time(D, -1), xdot)
         _accelerations(D)
         for i in range(D.nq):
             xdot[pos_v[perm[i]]] = w_acc[i]
@@ -1061,8 +1070,10 @@ def jacobian(t, x, D, J, band_offset, half_band=-1):
     w_dm = borrowed(D.w_dm)
     body_dof = borrowed(D.body_dof)
     ct_body = borrowed(D.ct_body)
+    zero = _run_time(D, 0)
+    no = zero != 0
     D.w_reuse[0] = 2 if D.jac_contact_reuse == 1 else 0
-    _forces(t, x, D, False, 0, D.w_jf0)
+    _forces(t, x, D, no, zero, D.w_jf0)
     D.w_reuse[0] = 1 if D.jac_contact_reuse == 1 else 0
     for i in range(nq):
         w_Q0[i] = w_Q[i]
@@ -1091,7 +1102,7 @@ def jacobian(t, x, D, J, band_offset, half_band=-1):
         for k in range(col_ptr[g], col_ptr[g + 1]):
             c = col_idx[k]
             xp[c] = x[c] + 1.5e-8 * max(abs(x[c]), jac_typ[c])
-        _forces(t, xp, D, False, 0, D.w_jf1)
+        _forces(t, xp, D, no, zero, D.w_jf1)
         for k in range(col_ptr[g], col_ptr[g + 1]):
             c = col_idx[k]
             inv = 1.0 / (xp[c] - x[c])
@@ -1151,7 +1162,7 @@ def diagnostics_pass(t, x, D, xdot):
     columns, rails) is the first pass's, still in the workspace. (The generalised forces
     ``w_Q`` are left with the contact terms added twice: no one reads them before the next
     call recomputes them.)"""
-    rhs(t, x, D, xdot, 1, False)
+    rhs(t, x, D, xdot, _run_time(D, 1), _run_time(D, 0) != 0)
     nlift = 0
     for c in range(D.n_ct):
         nlift += _contact_forces(t, D, c, -1, xdot, False)

@@ -367,6 +367,16 @@ class _Gears:
         self.n_rodales = n
 
 
+def _state(x) -> np.ndarray:
+    """``x`` as a C-contiguous, writeable float64 array (a copy only when it is not one): the
+    kernel is compiled for that array type, and a read-only one (scikit-sundae's, a user's
+    view) would compile it anew."""
+    if (isinstance(x, np.ndarray) and x.dtype == np.float64 and x.flags.c_contiguous
+            and x.flags.writeable and x.flags.aligned):
+        return x
+    return np.array(x, dtype=np.float64)
+
+
 class TopologySystem:
     """The nonlinear model of a topology's train on a track at one speed.
 
@@ -895,18 +905,18 @@ class TopologySystem:
 
     def rhs(self, t, x, xdot):
         """Fill ``xdot`` with dx/dt at (t, x) (CVODE signature)."""
-        tk.rhs(float(t), x, self._kd, xdot, 0, False)
+        tk.rhs(float(t), _state(x), self._kd, xdot, 0, False)
 
     def fun(self, t, x):
         """dx/dt at (t, x) as a new array (solve_ivp signature)."""
         out = np.empty(self.n_states)
-        tk.rhs(float(t), np.ascontiguousarray(x, dtype=float), self._kd, out, 0, False)
+        tk.rhs(float(t), _state(x), self._kd, out, 0, False)
         return out
 
     def jac(self, t, x, xdot, J):
         """∂ẋ/∂x at (t, x) into ``J`` (CVODE ``jacfn`` signature; full matrix, forward
         differences in one compiled call)."""
-        tk.jacobian(float(t), np.ascontiguousarray(x, dtype=float), self._kd, J, -1)
+        tk.jacobian(float(t), _state(x), self._kd, J, -1)
 
     def direct_callbacks(self):
         """(rhs, jac) cfuncs of the direct CVODE backend (:mod:`.topology_direct`)."""
@@ -930,7 +940,7 @@ class TopologySystem:
     def diagnostics(self, t, x):
         """(ẋ, wheels (n, 2, 12), contact bodies (n, 5), lift-offs) at (t, x), the normal
         forces with the accelerations (the Talgo kernel's columns)."""
-        x = np.ascontiguousarray(x, dtype=float)
+        x = _state(x)
         xdot = np.zeros(self.n_states)
         lifts = tk.diagnostics_pass(float(t), x, self._kd, xdot)
         return xdot, self.data.diag_w.copy(), self.data.diag_r.copy(), lifts
@@ -938,14 +948,14 @@ class TopologySystem:
     def record(self, t, x, k, X, XD, W, R):
         """Store the output point (t, x) in row ``k`` of the state, rate, wheel and
         contact-body arrays (what :meth:`diagnostics` returns, in one compiled call)."""
-        n = tk.record(float(t), np.ascontiguousarray(x, dtype=float), self._kd,
+        n = tk.record(float(t), _state(x), self._kd,
                       self._xdot_out, int(k), X, XD, W, R)
         self._recorded_b = (float(t), self.data.w_b.copy())
         return n
 
     def body_dofs(self, x, t=0.0):
         """The body degrees of freedom b at (t, x) (reduction order)."""
-        tk.rhs(float(t), np.ascontiguousarray(x, dtype=float), self._kd,
+        tk.rhs(float(t), _state(x), self._kd,
                np.zeros(self.n_states), 0, True)
         return self.data.w_b.copy()
 
