@@ -821,3 +821,34 @@ def test_structure_and_direct_callbacks_load_from_numba_cache():
         counts.append([int(v) for v in proc.stdout.split()[-4:]])
     hits, misses, rhs_hits, jac_hits = counts[1]
     assert (hits, misses, rhs_hits, jac_hits) == (1, 0, 1, 1), counts
+
+
+def test_kernels_compile_one_force_pass():
+    """numba compiles a function once per literal argument of a call site in compiled code:
+    the kernels' own calls of their force passes and right-hand sides pass no constants (they
+    passed 0, -1, 1 and False, and a new machine compiled the topology kernel's _forces six
+    times, its rhs three and the Talgo kernel's _forces four); and the Python side hands
+    the kernel a writeable C-contiguous state (a read-only one compiled them once more)."""
+    import ast
+    import inspect
+    from raildyn.simulation import nonlinear as nl
+    from raildyn.simulation.topology_system import _state
+    calls = 0
+    for module in (tk, nl):
+        for node in ast.walk(ast.parse(inspect.getsource(module))):
+            if (isinstance(node, ast.Call) and isinstance(node.func, ast.Name)
+                    and node.func.id in ("_forces", "rhs", "rhs_core")):
+                calls += 1
+                consts = [ast.unparse(a) for a in node.args
+                          if isinstance(a, ast.Constant)
+                          or (isinstance(a, ast.UnaryOp) and isinstance(a.operand, ast.Constant))]
+                assert not consts, f"{module.__name__}: {ast.unparse(node)[:80]} passes {consts}"
+    assert calls >= 8          # rhs, jacobian (2), diagnostics_pass; rhs_core, record, jac (2)
+    x = np.arange(4.0)
+    assert _state(x) is x
+    ro = x.copy()
+    ro.setflags(write=False)
+    for bad in (ro, x[::2], x.astype(np.float32), [0.0, 1.0]):
+        y = _state(bad)
+        assert y.flags.writeable and y.flags.c_contiguous and y.dtype == np.float64
+        np.testing.assert_array_equal(y, np.asarray(bad, float))
