@@ -42,8 +42,8 @@ def main(out: Path = ROOT / "out" / "demo") -> int:
     out.mkdir(parents=True, exist_ok=True)
     # (a silent step of minutes would look hung: say so once, up front)
     print("On a new machine the first run also compiles the simulation kernels into numba's "
-          "cache (about 6 minutes on 2 cores, mostly in the rig's bifurcation, the curve run "
-          "and the assessment runs); later runs take about 2 minutes.", flush=True)
+          "cache (about 2 minutes on 2 cores, in the rig's bifurcation, the curve run and the "
+          "assessment runs); later runs take under 2 minutes.", flush=True)
     train = raildyn.load(EXAMPLES / "talgo_like_13.toml")
     heads = raildyn.load(EXAMPLES / "talgo_like_13_power_heads.toml")
 

@@ -767,11 +767,14 @@ def _forces(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, track
 
 
 @numba.njit(cache=True, inline="always")
-def _run_time(ip, value):
-    """``value`` as a run-time integer: numba compiles a function once per literal argument
-    of each call site, so the kernel's own calls pass their flags through this (one compiled
-    :func:`_forces` instead of four)."""
-    return value + 0 * ip[0]
+def _run_time(value, known):
+    """``value`` as a run-time integer (``known``: any integer the caller has at run time).
+    numba compiles a function once per literal argument of each call site (a ``0`` or
+    ``False`` passed from compiled code is a literal type), so the kernels' own calls pass
+    their flags through this: one compiled force pass per kernel (this one's :func:`_forces`
+    was compiled four times, the topology kernel's six), minutes of a new machine's first
+    compile."""
+    return value + 0 * known
 
 
 @numba.njit(cache=True)
@@ -789,7 +792,7 @@ def rhs_core(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, trac
     """
     nlift = _forces(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0,
                     track_arrays, tab_x0, tab_dx, tab_c, pos_q, pos_v, pos_s, law, xdot, work,
-                    diag_w, diag_r, want_diag, static, _run_time(ip, 2))
+                    diag_w, diag_r, want_diag, static, _run_time(2, ip[0]))
     if static or want_diag < 0:
         return nlift
     n = ip[0]
@@ -821,7 +824,7 @@ def record_core(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, t
         nlift = rhs_core(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0,
                          track_arrays, tab_x0, tab_dx, tab_c, mband0, bw, perm, pos_q, pos_v,
                          pos_s, law, xdot, work, diag_w, diag_r, want,
-                         _run_time(ip, 0) != 0)
+                         _run_time(0, ip[0]) != 0)
         want = -1
     for i in range(x.shape[0]):
         X[k, i] = x[i]
@@ -902,7 +905,7 @@ def jac_core(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, trac
     internal-state number) of each state; ``st_start`` (n + 1) first state of each station;
     ``jw`` scratch (≥ 6 rows × max(n_states, nd)); ``xp`` scratch (n_states).
     """
-    zero = _run_time(ip, 0)
+    zero = _run_time(0, ip[0])
     n = ip[0]
     nd = 4 * n - 1
     ns = ip[9]
@@ -916,7 +919,7 @@ def jac_core(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, trac
     dm = jw[5, :n]
     _forces(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, track_arrays,
             tab_x0, tab_dx, tab_c, pos_q, pos_v, pos_s, law, xd, work, diag_w, diag_r, zero,
-            zero != 0, _run_time(ip, 2))
+            zero != 0, _run_time(2, ip[0]))
     for i in range(nd):
         Q0[i] = work[2, i]
     for i in range(ns):
@@ -960,7 +963,7 @@ def jac_core(t, x, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0, trac
                 continue
             _forces(t, xp, fp, ip, cars, rods, gstart, gcoef, ends, ld_v, ld_f, s0,
                     track_arrays, tab_x0, tab_dx, tab_c, pos_q, pos_v, pos_s, law, xd, work,
-                    diag_w, diag_r, zero, zero != 0, _run_time(ip, 1))
+                    diag_w, diag_r, zero, zero != 0, _run_time(1, ip[0]))
             for j in range(r, n, stride):
                 c = st_start[j] + k
                 if c >= st_start[j + 1]:

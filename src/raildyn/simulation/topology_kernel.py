@@ -118,6 +118,7 @@ from ..track.alignment import angles_by_distance_into
 from .nonlinear import (
     _kink,
     _ppoly_into,
+    _run_time,
     band_cholesky,
     band_solve,
     irregular_contact_geometry,
@@ -378,15 +379,6 @@ def _has_type(value, code: str) -> bool:
     return (isinstance(value, np.ndarray) and value.ndim == int(code[1])
             and value.dtype == (np.int64 if code[0] == "i" else np.float64)
             and value.flags.c_contiguous and value.flags.writeable and value.flags.aligned)
-
-
-@numba.njit(cache=True, inline="always")
-def _run_time(D, value):
-    """``value`` as a run-time integer. numba compiles a function once per literal argument
-    of each call site (a ``0`` or ``False`` passed from compiled code is a literal type), so
-    the kernel's own calls pass their flags through this: one compiled :func:`_forces` and
-    one :func:`rhs` instead of six and three, minutes of a new machine's first compile."""
-    return value + 0 * D.nq
 
 
 @numba.njit(cache=True, inline="always")
@@ -1009,7 +1001,7 @@ def rhs(t, x, D, xdot, want_diag, static):
         xdot[pos_v[perm[i]]] = w_acc[i]
     if D.normal_passes > 1:
         # second pass: the normal forces with the first pass's accelerations
-        nlift = _forces(t, x, D, static, _run_time(D, -1), xdot)
+        nlift = _forces(t, x, D, static, _run_time(-1, D.nq), xdot)
         _accelerations(D)
         for i in range(D.nq):
             xdot[pos_v[perm[i]]] = w_acc[i]
@@ -1070,7 +1062,7 @@ def jacobian(t, x, D, J, band_offset, half_band=-1):
     w_dm = borrowed(D.w_dm)
     body_dof = borrowed(D.body_dof)
     ct_body = borrowed(D.ct_body)
-    zero = _run_time(D, 0)
+    zero = _run_time(0, D.nq)
     no = zero != 0
     D.w_reuse[0] = 2 if D.jac_contact_reuse == 1 else 0
     _forces(t, x, D, no, zero, D.w_jf0)
@@ -1162,7 +1154,7 @@ def diagnostics_pass(t, x, D, xdot):
     columns, rails) is the first pass's, still in the workspace. (The generalised forces
     ``w_Q`` are left with the contact terms added twice: no one reads them before the next
     call recomputes them.)"""
-    rhs(t, x, D, xdot, _run_time(D, 1), _run_time(D, 0) != 0)
+    rhs(t, x, D, xdot, _run_time(1, D.nq), _run_time(0, D.nq) != 0)
     nlift = 0
     for c in range(D.n_ct):
         nlift += _contact_forces(t, D, c, -1, xdot, False)
