@@ -371,10 +371,7 @@ def _state(x) -> np.ndarray:
     """``x`` as a C-contiguous, writeable float64 array (a copy only when it is not one): the
     kernel is compiled for that array type, and a read-only one (scikit-sundae's, a user's
     view) would compile it anew."""
-    if (isinstance(x, np.ndarray) and x.dtype == np.float64 and x.flags.c_contiguous
-            and x.flags.writeable and x.flags.aligned):
-        return x
-    return np.array(x, dtype=np.float64)
+    return x if tk._has_type(x, "f1") else np.array(x, dtype=np.float64)
 
 
 class TopologySystem:
